@@ -45,6 +45,23 @@ TIERS = {
 RESIDUAL_MODES = ("none", "mean", "lpca")
 
 
+@dataclass(frozen=True)
+class PackedLevel:
+    """One level of the prefiltered pyramid (issue 13, docs/format.md): its rectangle in the
+    texels / lobes / lpca atlases, its cluster count, lobes per texel at most, LPCA components
+    and the residual layer of its cluster 0."""
+
+    level: int
+    x: int
+    y: int
+    width: int
+    height: int
+    clusters: int
+    max_lobes: int
+    lpca_components: int
+    residual_layer: int
+
+
 @dataclass
 class PackedMaterial:
     texels: np.ndarray  # (H, W, 2) uint8
@@ -57,6 +74,16 @@ class PackedMaterial:
     lpca_components: int  # K
     residual_mode: str
     families: tuple  # names of the families present in the table
+    levels: tuple = ()  # PackedLevel per pyramid level; () is one level, the whole atlas
+
+    @property
+    def pyramid(self):
+        """The levels, level 0 first; one level covering the atlas when none were given."""
+        if self.levels:
+            return self.levels
+        h, w = self.size
+        k = self.lpca_components
+        return (PackedLevel(0, 0, 0, w, h, self.clusters, self.max_lobes, k, 0),)
 
     @property
     def size(self):
