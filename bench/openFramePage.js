@@ -4,13 +4,13 @@ import { launchChromium } from "../scripts/headless/launchChromium.js";
 import { REPO } from "./repoPaths.js";
 
 /**
- * Serves the repository with Vite on a free port of 127.0.0.1 and opens bench/frame.html in
+ * Serves the repository with Vite on a free port of 127.0.0.1 and opens `path` (bench/frame.html) in
  * headless Chromium (scripts/headless/launchChromium.js: SwiftShader, or a GPU with the same
  * flags). `call(name, ...args)` runs window[name] of the page and throws when the page has
  * reported an error since (a frame time of a broken scene means nothing).
  * @returns {Promise<{call: (name: string, ...args: any[]) => Promise<any>, close: () => Promise<void>}>}
  */
-export async function openFramePage() {
+export async function openFramePage(path = "/bench/frame.html") {
 	const server = await createServer({
 		root: REPO,
 		configFile: join(REPO, "vite.config.js"),
@@ -30,7 +30,7 @@ export async function openFramePage() {
 		page.on("console", (m) => m.type() === "error" && problems.push(m.text()));
 		page.on("pageerror", (e) => problems.push(e.message));
 		page.setDefaultTimeout(600_000);
-		await page.goto(new URL("/bench/frame.html", server.resolvedUrls.local[0]).href);
+		await page.goto(new URL(path, server.resolvedUrls.local[0]).href);
 		await page.waitForFunction(() => window.benchReady === true);
 		const call = async (name, ...args) => {
 			const result = await page.evaluate((n, a) => window[n](...a), name, args);
