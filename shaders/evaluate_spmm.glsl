@@ -5,8 +5,10 @@
 // (the loop bound, at most SPMM_MAX_LOBES_PER_TEXEL), SPMM_RESIDUAL_MODE 0 none / 1 mean /
 // 2 mean + LPCA, SPMM_LPCA components used, SPMM_FAMILY_<NAME> per family. What does not depend
 // on the light (texel fetches, lobe frames, the view direction in each lobe frame, the view
-// triangle and weights, LPCA coefficients) is done once per fragment in spmm_prepare (Silva et
-// al. 2012, section 3.1); spmm_light adds what each light needs.
+// triangle and weights, LPCA coefficients) is done once per fragment in spmm_prepare_texel (Silva
+// et al. 2012, section 3.1); spmm_light adds what each light needs. The texel is any level's
+// (the atlases of the prefiltered pyramid, issue 13): select_texel (texel_select.glsl) picks one
+// per sample for stochastic filtering, nearest_texel the level-0 texel under uv.
 //
 // SPMM_UNOPTIMISED (benchmarks only; absent or 0 in the viewer) compiles the unoptimised shader
 // of Silva et al. 2012 instead, for `npm run bench` to show what each optimisation buys. Bit flags:
@@ -35,8 +37,11 @@
 #endif
 
 struct SPMMFragment {
-	int cluster;
+	ivec3 texel; // atlas x, atlas y, level
+	int cluster; // level-local
 	int count;
+	int residualBase; // the residual layer of the cluster's mean
+	int lpcaCount; // LPCA terms used: min(SPMM_LPCA, the level's K)
 	vec3 wo;
 	DirectionWeights view;
 	vec3 weight[SPMM_MAX_LOBES];
@@ -47,38 +52,47 @@ struct SPMMFragment {
 #if SPMM_LPCA > 0
 	float lpca[SPMM_LPCA];
 #endif
-#if (SPMM_UNOPTIMISED & 4) != 0
-	vec2 uv;
-#endif
 };
 
-// The light-independent work of a fragment at texture coordinates uv seen from direction wo
-// (material frame).
-// Twin of spmm.core.evaluate.spmm_prepare.
+// The level-0 texel under texture coordinates uv, which repeat (the nearest filter, and the
+// texel of today's path): (atlas x, atlas y, level 0).
+// Twin of spmm.core.evaluate.nearest_texel.
+ivec3 nearest_texel(vec2 uv) {
+	ivec4 rect = spmmLevelRect[0];
+	ivec2 t = clamp(ivec2(fract(uv) * vec2(rect.zw)), ivec2(0), rect.zw - 1);
+	return ivec3(rect.xy + t, 0);
+}
+
+// The light-independent work of a fragment that reads atlas texel texel.xy of level texel.z
+// (select_texel or nearest_texel), seen from direction wo (material frame): the level's residual
+// layers start at spmmLevelResidual[level].x, and its LPCA loop stops at its own K.
+// Twin of spmm.core.evaluate.spmm_prepare_texel.
 #if (SPMM_UNOPTIMISED & 4) != 0
-// Unoptimised: spmm_prepare only records uv and wo; spmm_light runs spmm_prepare_texel (the
-// optimised spmm_prepare, under another name) again for every light.
-SPMMFragment spmm_prepare(vec2 uv, vec3 wo) {
+// Unoptimised: spmm_prepare_texel only records the texel and wo; spmm_light runs
+// spmm_fetch_texel (the optimised spmm_prepare_texel, under another name) again for every light.
+SPMMFragment spmm_prepare_texel(ivec3 texel, vec3 wo) {
 	SPMMFragment f;
-	f.uv = uv;
+	f.texel = texel;
 	f.wo = wo;
 	return f;
 }
 
-SPMMFragment spmm_prepare_texel(vec2 uv, vec3 wo) {
+SPMMFragment spmm_fetch_texel(ivec3 texel, vec3 wo) {
 #else
-SPMMFragment spmm_prepare(vec2 uv, vec3 wo) {
+SPMMFragment spmm_prepare_texel(ivec3 texel, vec3 wo) {
 #endif
 	SPMMFragment f;
-	ivec2 size = textureSize(spmmTexels, 0);
-	ivec2 texel = min(ivec2(fract(uv) * vec2(size)), size - 1);
-	uvec2 t = texelFetch(spmmTexels, texel, 0).rg;
+	f.texel = texel;
+	uvec2 t = texelFetch(spmmTexels, texel.xy, 0).rg;
 	f.cluster = int(t.r);
 #if (SPMM_UNOPTIMISED & 1) != 0
 	f.count = SPMM_MAX_LOBES;
 #else
 	f.count = min(int(t.g), SPMM_MAX_LOBES);
 #endif
+	ivec2 residual = spmmLevelResidual[texel.z];
+	f.residualBase = residual.x + f.cluster * (1 + residual.y);
+	f.lpcaCount = min(SPMM_LPCA, residual.y);
 	f.wo = wo;
 	for (int j = 0; j < SPMM_MAX_LOBES; j++) {
 		f.weight[j] = vec3(0.0);
@@ -89,7 +103,7 @@ SPMMFragment spmm_prepare(vec2 uv, vec3 wo) {
 		if (j >= f.count) {
 			continue;
 		}
-		uvec4 slot = texelFetch(spmmLobes, ivec3(texel, j), 0);
+		uvec4 slot = texelFetch(spmmLobes, ivec3(texel.xy, j), 0);
 		f.weight[j] = vec3(unpackHalf2x16(slot.r).x, unpackHalf2x16(slot.g).x, unpackHalf2x16(slot.b).x);
 		int index = int(slot.a);
 		// Lobe table: SPMM_TEXELS_PER_LOBE texels a lobe, SPMM_LOBES_PER_ROW lobes a row.
@@ -108,10 +122,18 @@ SPMMFragment spmm_prepare(vec2 uv, vec3 wo) {
 #endif
 #if SPMM_LPCA > 0
 	for (int k = 0; k < SPMM_LPCA; k++) {
-		f.lpca[k] = texelFetch(spmmLpca, ivec3(texel, k / 4), 0)[k % 4];
+		// Channels beyond the level's K are zero in the atlas; the bound keeps that explicit.
+		f.lpca[k] = k < f.lpcaCount ? texelFetch(spmmLpca, ivec3(texel.xy, k / 4), 0)[k % 4] : 0.0;
 	}
 #endif
 	return f;
+}
+
+// The light-independent work of a fragment at texture coordinates uv seen from direction wo
+// (material frame), with the nearest filter: spmm_prepare_texel(nearest_texel(uv), wo).
+// Twin of spmm.core.evaluate.spmm_prepare.
+SPMMFragment spmm_prepare(vec2 uv, vec3 wo) {
+	return spmm_prepare_texel(nearest_texel(uv), wo);
 }
 
 // Sum of the texel's lobes, weight times rho_j(wi, wo), for a light direction wi.
@@ -131,7 +153,7 @@ vec3 lobe_sum_packed(SPMMFragment f, vec3 wi) {
 // Twin of spmm.core.evaluate.residual_packed.
 vec3 residual_packed(SPMMFragment f, DirectionWeights light) {
 	vec3 sum = vec3(0.0);
-	int base = f.cluster * spmmResidualStride;
+	int base = f.residualBase;
 	for (int a = 0; a < 3; a++) {
 		for (int b = 0; b < 3; b++) {
 			float w = light.weights[a] * f.view.weights[b];
@@ -142,7 +164,9 @@ vec3 residual_packed(SPMMFragment f, DirectionWeights light) {
 			vec3 value = texelFetch(spmmResidual, ivec3(at, base), 0).rgb;
 #if SPMM_RESIDUAL_MODE > 1 && SPMM_LPCA > 0
 			for (int k = 0; k < SPMM_LPCA; k++) {
-				value += f.lpca[k] * texelFetch(spmmResidual, ivec3(at, base + 1 + k), 0).rgb;
+				if (k < f.lpcaCount) { // the next layers belong to the level's next cluster
+					value += f.lpca[k] * texelFetch(spmmResidual, ivec3(at, base + 1 + k), 0).rgb;
+				}
 			}
 #endif
 			sum += w * value;
@@ -162,7 +186,7 @@ vec3 spmm_light(SPMMFragment f, vec3 wi) {
 	// wi.z > 2 never holds for a unit vector: the term only ties the texel work to the light, so
 	// that no compiler hoists it out of the light loop (the shader of Silva et al. 2012 repeats it
 	// per light).
-	f = spmm_prepare_texel(f.uv + (wi.z > 2.0 ? wi.xy : vec2(0.0)), f.wo);
+	f = spmm_fetch_texel(f.texel + ivec3(wi.z > 2.0 ? 1 : 0, 0, 0), f.wo);
 #endif
 	vec3 value = lobe_sum_packed(f, wi);
 #if SPMM_RESIDUAL_MODE > 0

@@ -1,8 +1,12 @@
 // SPMMMaterial fragment stage: the SPMM under every directional light of the scene. The view
 // work (texel fetches, lobe frames, view triangle) runs once per fragment, then each light adds
-// its lobe evaluations and residual lookup (Silva et al. 2012, section 3.1).
+// its lobe evaluations and residual lookup (Silva et al. 2012, section 3.1). One texel a
+// fragment: with SPMM_FILTER 1 the one stochastic filtering picks for this pixel and sample
+// (Pharr et al. 2024; issue 13), with SPMM_FILTER 0 the level-0 texel under the uv (nearest).
 #include "constants.glsl"
 #include "evaluate_spmm.glsl"
+#include "random.glsl"
+#include "texel_select.glsl"
 
 // GLSL3 ShaderMaterials declare their own output; three's chunks write gl_FragColor.
 layout(location = 0) out highp vec4 pc_fragColor;
@@ -27,7 +31,12 @@ void main() {
 	vec3 b = cross(n, t) * vWorldTangent.w;
 	mat3 toLocal = transpose(mat3(t, b, n)); // world -> material frame (x = u, y = v, z = normal)
 	vec3 wo = toLocal * normalize(cameraPosition - vWorldPosition);
+#if SPMM_FILTER == 1
+	vec4 xi = spmm_random(uvec2(gl_FragCoord.xy), spmmSample);
+	SPMMFragment f = spmm_prepare_texel(select_texel(vUv, dFdx(vUv), dFdy(vUv), xi), wo);
+#else
 	SPMMFragment f = spmm_prepare(vUv, wo);
+#endif
 	vec3 radiance = vec3(0.0);
 #if NUM_DIR_LIGHTS > 0
 	for (int i = 0; i < NUM_DIR_LIGHTS; i++) {

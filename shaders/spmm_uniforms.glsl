@@ -1,5 +1,12 @@
 // The packed material's textures (layouts in spmm.core.packed_layout and docs/format.md).
-// Integer textures are read with texelFetch only: GLSL ES 3.00 cannot filter them.
+// Integer textures are read with texelFetch only: GLSL ES 3.00 cannot filter them. The texels,
+// lobes and lpca textures are atlases of every level of the prefiltered pyramid (issue 13).
+#ifndef SPMM_LEVELS
+#define SPMM_LEVELS 1
+#endif
+#ifndef SPMM_FILTER
+#define SPMM_FILTER 0
+#endif
 uniform highp usampler2D spmmTexels; // r: cluster id, g: lobe count
 uniform highp usampler2DArray spmmLobes; // layer j: rgb lobe j's weight as half bits, a: index
 uniform highp sampler2D spmmLobeTable; // 2 texels a lobe: (family, p0..p2), (normal, twist)
@@ -8,9 +15,17 @@ uniform vec3 spmmTint;
 uniform float spmmRoughnessScale;
 uniform float spmmResidualStrength;
 #if SPMM_RESIDUAL_MODE > 0
-uniform highp sampler2DArray spmmResidual; // layer c*(1+K)+k: mean (k = 0), LPCA basis k
-uniform int spmmResidualStride; // 1 + K, the layers of one cluster
+uniform highp sampler2DArray spmmResidual; // level l's layer r_l + c*(1+K_l)+k: mean, basis k
 #endif
+// Per level (SPMM_LEVELS compiled in: src/material/spmmDefines.js): its rectangle in the atlases
+// (x, y, width, height), and (r_l, K_l): the residual layer of its cluster 0 and its LPCA
+// components (docs/format.md, manifest field levels).
+uniform ivec4 spmmLevelRect[SPMM_LEVELS];
+uniform ivec2 spmmLevelResidual[SPMM_LEVELS];
+// Stochastic filtering (texel_select.glsl): this frame's sample index, shared by every material,
+// and a bias added to the level of detail (levels; 0 in the viewer, for benchmarks to tune).
+uniform uint spmmSample;
+uniform float spmmLodBias;
 #if SPMM_LPCA > 0
 uniform highp sampler2DArray spmmLpca; // layer k/4, channel k%4: LPCA coefficient k
 #endif

@@ -12,6 +12,8 @@ const readJson = (path) => JSON.parse(readFileSync(join(REPO, path), "utf8"));
 
 /** The canvas size limits in pixels, shared with the scene schema (schemas/constants.json). */
 export const CANVAS = Object.freeze(readJson("schemas/constants.json").canvas);
+/** Samples per pixel: the default when the scene gives none, and the most (schemas/constants.json). */
+export const SAMPLING = Object.freeze(readJson("schemas/constants.json").sampling);
 export const DEFAULT_SIZE = Object.freeze({ width: 800, height: 600 });
 export const DEFAULT_TIMEOUT_S = 120; // SwiftShader on two cores takes tens of seconds for a large scene
 
@@ -27,14 +29,17 @@ export const usage = () => `usage: npm run render -- SCENE.json OUT.png [options
 Renders a scene file (schemas/scene.schema.json) to a PNG in headless Chromium with
 SwiftShader. Relative URLs in the scene resolve against the scene file's own folder, and every
 file read (models, materials and what they name) must lie inside the root folder: the scene
-file's folder, or --root. http(s) and other absolute URLs are refused. The same input gives the
-same PNG bytes on the same Chromium.
+file's folder, or --root. http(s) and other absolute URLs are refused. The picture is the
+converged mean of --samples jittered samples per pixel (docs/rendering.md), a fixed sequence:
+the same input gives the same PNG bytes on the same Chromium.
 
 options:
   --root DIR         serve this folder, which holds the scene file (default: the scene's folder)
   --width N          width in pixels, ${CANVAS.minSize}-${CANVAS.maxSize} (default: the scene's canvas, else ${DEFAULT_SIZE.width})
   --height N         height in pixels (default: the scene's canvas, else ${DEFAULT_SIZE.height})
   --quality PRESET   override the scene's quality preset: ${qualityPresets().join(", ")}
+  --samples N        samples per pixel, 1-${SAMPLING.maxSamples} (default: the scene's samples, else ${SAMPLING.defaultSamples});
+                     each costs about one frame
   --dist             render with the built app in dist/ (npm run build first)
   --timeout SECONDS  give up after this long (default ${DEFAULT_TIMEOUT_S})
   --quiet            no progress lines, only errors
@@ -64,6 +69,7 @@ export function parseRenderArgs(argv) {
 				width: { type: "string" },
 				height: { type: "string" },
 				quality: { type: "string" },
+				samples: { type: "string" },
 				dist: { type: "boolean", default: false },
 				timeout: { type: "string" },
 				quiet: { type: "boolean", default: false },
@@ -93,6 +99,13 @@ export function parseRenderArgs(argv) {
 	if (values.quality !== undefined && !presets.includes(values.quality)) {
 		fail(EXIT.usage, `--quality ${values.quality}: not a preset; known: ${presets.join(", ")}`);
 	}
+	let samples;
+	if (values.samples !== undefined) {
+		samples = Number(values.samples);
+		if (!/^\d+$/.test(values.samples) || samples < 1 || samples > SAMPLING.maxSamples) {
+			fail(EXIT.usage, `--samples ${values.samples}: an integer from 1 to ${SAMPLING.maxSamples} is needed`);
+		}
+	}
 	const timeout = values.timeout === undefined ? DEFAULT_TIMEOUT_S : Number(values.timeout);
 	if (!(timeout > 0) || !Number.isFinite(timeout)) {
 		fail(EXIT.usage, `--timeout ${values.timeout}: a positive number of seconds is needed`);
@@ -105,6 +118,7 @@ export function parseRenderArgs(argv) {
 		width: size("width"),
 		height: size("height"),
 		quality: values.quality,
+		samples,
 		dist: values.dist,
 		timeoutMs: timeout * 1000,
 		quiet: values.quiet,

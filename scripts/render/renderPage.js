@@ -42,7 +42,7 @@ function messageMaker(origin, prefix, root) {
  * even when the page would have drawn without it (three's GLTFLoader draws a model whose
  * texture failed). Throws RenderError with the exit code of what went wrong.
  * @param {object} job - browser, server ({url}), prefix, root (real path), scenePath,
- *   sceneFolder (real path), document, assets (sceneAssets()), width, height, deadline,
+ *   sceneFolder (real path), document, assets (sceneAssets()), width, height, samples, deadline,
  *   timeoutMs, log
  * @returns {Promise<{png: Buffer, renderer: string, loadMs: number, frameMs: number}>}
  */
@@ -137,6 +137,7 @@ export async function renderPage(job) {
 				where: scenePath,
 				width: job.width,
 				height: job.height,
+				samples: job.samples,
 			}),
 			job.deadline,
 			stalled("rendering"),

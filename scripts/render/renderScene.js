@@ -5,7 +5,7 @@ import { isInside } from "./confinePath.js";
 import { EXIT, fail, RenderError } from "./exitCodes.js";
 import { interrupted, keepingSignals } from "./interrupts.js";
 import { readScene } from "./readScene.js";
-import { DEFAULT_SIZE, parseRenderArgs, usage } from "./renderArgs.js";
+import { DEFAULT_SIZE, parseRenderArgs, SAMPLING, usage } from "./renderArgs.js";
 import { renderPage } from "./renderPage.js";
 import { sceneAssets } from "./sceneAssets.js";
 import { startChromium } from "./startChromium.js";
@@ -71,6 +71,7 @@ export async function main(
 		const width = options.width ?? document.canvas?.width ?? DEFAULT_SIZE.width;
 		const height = options.height ?? document.canvas?.height ?? DEFAULT_SIZE.height;
 		if (options.quality) document.quality = options.quality;
+		const samples = options.samples ?? document.samples ?? SAMPLING.defaultSamples;
 
 		// A random prefix: no other program on the host can guess its way into the root folder.
 		const prefix = `/__scene__/${randomBytes(16).toString("hex")}`;
@@ -102,15 +103,18 @@ export async function main(
 			assets,
 			width,
 			height,
+			samples,
 			deadline,
 			timeoutMs: options.timeoutMs,
 			log,
 		});
 		log(
-			`rendered on ${result.renderer}: loads ${seconds(result.loadMs)}, frame ${result.frameMs.toFixed(0)} ms`,
+			`rendered on ${result.renderer}: loads ${seconds(result.loadMs)}, ${samples} sample(s) in ${seconds(result.frameMs)}`,
 		);
 		await writeAtomically(out, result.png);
-		log(`wrote ${out} (${width}×${height}, ${result.png.length} bytes) in ${seconds(Date.now() - started)}`);
+		log(
+			`wrote ${out} (${width}×${height}, ${samples} sample(s), ${result.png.length} bytes) in ${seconds(Date.now() - started)}`,
+		);
 		return EXIT.ok;
 	} catch (error) {
 		if (interrupted()) return EXIT.bug; // the signal's handler exits with its own code

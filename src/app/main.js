@@ -1,22 +1,26 @@
 import { CANVAS_MAX_SIZE, CANVAS_MIN_SIZE } from "../material/constants.js";
 import { fetchJSON, urlName } from "../material/fetchFile.js";
 import { MAX_SCENE_BYTES } from "../material/limits.js";
-import { Viewer } from "../viewer/Viewer.js";
+import { followCanvas } from "../viewer/followCanvas.js";
+import { MAX_SAMPLES, Viewer } from "../viewer/Viewer.js";
 import { controlPanel } from "./controlPanel.js";
 
 // Entry of index.html: the built-in demo scene, or the scene given by the `scene` URL parameter
-// (a URL of the same origin). URL parameters width and height (pixels) fix the canvas size, as
-// the screenshot tests do; otherwise it fills the window; panel=0 hides the control panel. Text
-// from URLs, scene files and errors is only ever set as textContent, never as HTML.
+// (a URL of the same origin). URL parameters width and height (CSS pixels) fix the canvas size, as
+// the screenshot tests do; otherwise it fills the window and follows its resizes. The drawing
+// buffer is the CSS size times the device pixel ratio (docs/rendering.md). samples=N sets the
+// samples per pixel of the accumulation (over the scene's), as tests do to stay quick; panel=0
+// hides the control panel. Text from URLs, scene files and errors is only ever set as textContent,
+// never as HTML.
 const params = new URLSearchParams(location.search);
 const canvas = document.getElementById("viewer");
 const status = document.getElementById("status");
 const errorPanel = document.getElementById("error");
 const progressBar = document.getElementById("progress");
 
-function sizeParam(name, fallback) {
+function integerParam(name, min, max) {
 	const value = Number.parseInt(params.get(name) ?? "", 10);
-	return Number.isFinite(value) && value >= CANVAS_MIN_SIZE && value <= CANVAS_MAX_SIZE ? value : fallback;
+	return Number.isFinite(value) && value >= min && value <= max ? value : undefined;
 }
 
 function setState(state, text) {
@@ -42,13 +46,23 @@ function sceneUrl() {
 	return url;
 }
 
-const width = sizeParam("width", window.innerWidth);
-const height = sizeParam("height", window.innerHeight);
-canvas.style.width = `${width}px`;
-canvas.style.height = `${height}px`;
+const fixed = {
+	width: integerParam("width", CANVAS_MIN_SIZE, CANVAS_MAX_SIZE),
+	height: integerParam("height", CANVAS_MIN_SIZE, CANVAS_MAX_SIZE),
+};
+canvas.style.width = fixed.width ? `${fixed.width}px` : "100vw";
+canvas.style.height = fixed.height ? `${fixed.height}px` : "100vh";
+const samples = integerParam("samples", 1, MAX_SAMPLES);
 
-const viewer = new Viewer(canvas, { width, height });
+const box = canvas.getBoundingClientRect();
+const viewer = new Viewer(canvas, {
+	width: Math.max(1, Math.round(box.width)),
+	height: Math.max(1, Math.round(box.height)),
+	pixelRatio: window.devicePixelRatio || 1,
+});
 window.spmmViewer = viewer;
+// The canvas's CSS box and the device pixel ratio, followed; a scene's canvas size gives way to them.
+followCanvas(viewer, canvas);
 viewer.addEventListener("progress", ({ detail }) => {
 	const share = detail.total ? Math.min(1, detail.loaded / detail.total) : 0;
 	setState("loading", `Loading… ${Math.round(100 * share)}%`);
@@ -71,6 +85,7 @@ const url = sceneUrl();
 fetchJSON(url, { maxBytes: MAX_SCENE_BYTES })
 	.then((scene) => viewer.loadScene(scene, { baseUrl: url.href, where: urlName(url) }))
 	.then(() => {
+		if (samples) viewer.setSamples(samples); // before the first frame: loadScene's is the next one
 		if (params.get("panel") !== "0") controlPanel(viewer, { onError: showError });
 		viewer.requestRender();
 	})

@@ -1,3 +1,4 @@
+import { followCanvas } from "../viewer/followCanvas.js";
 import { Viewer } from "../viewer/Viewer.js";
 import { createViewerApi } from "../viewer/viewerApi.js";
 import { allowedOrigins } from "./allowedOrigins.js";
@@ -23,15 +24,15 @@ const { origins, rejected } = allowedOrigins({
 });
 if (rejected.length) console.warn(`embed.html: origins not allowed: ${rejected.join(", ")}`);
 
-const frameSize = () => [Math.max(1, window.innerWidth), Math.max(1, window.innerHeight)];
-const [width, height] = frameSize();
-const viewer = new Viewer(canvas, { width, height, pixelRatio: Math.min(window.devicePixelRatio || 1, 2) });
-const fit = () => {
-	const [w, h] = frameSize();
-	if (w !== viewer.width || h !== viewer.height) viewer.setSize(w, h);
-};
-window.addEventListener("resize", fit);
-viewer.addEventListener("loaded", fit); // the frame's size wins over a scene's canvas size
+// The canvas fills the frame (embed.css); the viewer follows its box and the device pixel ratio,
+// and the frame's size wins over a scene's canvas size.
+const box = canvas.getBoundingClientRect();
+const viewer = new Viewer(canvas, {
+	width: Math.max(1, Math.round(box.width)),
+	height: Math.max(1, Math.round(box.height)),
+	pixelRatio: window.devicePixelRatio || 1,
+});
+followCanvas(viewer, canvas);
 
 // --- wheel and touch only after focus -------------------------------------------------------------
 

@@ -1,5 +1,6 @@
+import sceneSchema from "../../schemas/scene.schema.json";
 import { checkUrlScheme } from "../material/checkUrlScheme.js";
-import { EDIT_NAMES, KNOB_NAMES } from "../material/knobs.js";
+import { EDIT_NAMES } from "../material/knobs.js";
 import { firstFailure, schemaPiece, validateScene } from "../viewer/validateScene.js";
 import { validateCamera, validateLight, validatePlacement } from "../viewer/validateSceneValues.js";
 import { ProtocolError } from "./ProtocolError.js";
@@ -24,6 +25,7 @@ export const COMMANDS = Object.freeze([
 	"setLights",
 	"setQuality",
 	"setKnobs",
+	"setSamples",
 	"editMaterial",
 	"screenshot",
 	"getStats",
@@ -32,6 +34,9 @@ export const COMMANDS = Object.freeze([
 
 /** Largest model sent as bytes (64 MiB); a bigger one is refused before it is parsed. */
 export const MAX_BYTES = 64 * 1024 * 1024;
+
+/** The knobs a scene may give (the schema's, filter and pyramid of issue 13 among them). */
+const SCHEMA_KNOB_NAMES = Object.freeze(Object.keys(sceneSchema.definitions.knobs.properties));
 
 const MAX_DEPTH = 16; // nesting of objects and arrays in args
 const MAX_NODES = 20_000; // values in args (a full scene of 64 models and materials has about 3,000)
@@ -62,7 +67,11 @@ const SCHEMAS = {
 		const edits = Object.fromEntries(EDIT_NAMES.map((name) => [name, properties[name]]));
 		return only({ id, ...edits, families }, ["id"]);
 	}),
-	screenshot: schemaPiece((s) => s.properties.canvas),
+	// samples: of the converged picture it shows (default: the viewer's; docs/rendering.md).
+	screenshot: schemaPiece((s) => only({ ...s.properties.canvas.properties, samples: s.properties.samples })),
+	setSamples: schemaPiece((s) =>
+		only({ samples: s.properties.samples, frameBudgetMs: s.properties.frameBudgetMs }),
+	),
 	none: schemaPiece(() => only({})),
 	url: schemaPiece(() => ({ $ref: "#/definitions/url" })),
 };
@@ -206,7 +215,13 @@ const VALIDATIONS = {
 	setKnobs(args) {
 		refuseNonJSON("setKnobs", args);
 		validatePiece("setKnobs", SCHEMAS.setKnobs, args);
-		atLeastOne("setKnobs", args, KNOB_NAMES, "knob");
+		atLeastOne("setKnobs", args, SCHEMA_KNOB_NAMES, "knob");
+		return args;
+	},
+	setSamples(args) {
+		refuseNonJSON("setSamples", args);
+		validatePiece("setSamples", SCHEMAS.setSamples, args);
+		atLeastOne("setSamples", args, ["samples", "frameBudgetMs"], "setting");
 		return args;
 	},
 	editMaterial(args) {

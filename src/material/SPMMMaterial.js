@@ -3,7 +3,7 @@ import { directionDefines } from "./directionTexture.js";
 import { presetKnobs } from "./knobs.js";
 import { shaderSource } from "./shaderLibrary.js";
 import { spmmDefines } from "./spmmDefines.js";
-import { spmmUniforms } from "./spmmUniforms.js";
+import { levelUniforms, spmmUniforms } from "./spmmUniforms.js";
 
 /**
  * A three.js ShaderMaterial (GLSL3) that renders a packed SPMM (Silva et al. 2012, section 3)
@@ -13,17 +13,29 @@ import { spmmUniforms } from "./spmmUniforms.js";
  * Knobs (src/material/knobs.js) choose what the shader compiles; changing one recompiles it with
  * its defines (src/material/spmmDefines.js): `quality`, a preset of QUALITY_PRESETS ("full",
  * "balanced", "fast", "lobes"), sets them all; `setKnobs()` or the properties `maxLobes`
- * (1…packed), `residual` ("none" | "mean" | "lpca"), `lpcaComponents` (0…packed) and `families`
- * (a subset of the packed ones) change some. Edits are uniforms: `tint`, `roughnessScale`,
- * `residualStrength`.
+ * (1…packed), `residual` ("none" | "mean" | "lpca"), `lpcaComponents` (0…packed), `families`
+ * (a subset of the packed ones), `filter` ("stochastic" | "nearest") and `pyramid` (true | false)
+ * change some. Edits are uniforms: `tint`, `roughnessScale`, `residualStrength`.
+ *
+ * Texture filtering (issue 13): with the stochastic filter (the default) every fragment reads
+ * ONE texel, picked at random from its uv footprint with the filter's weights (bilinear up
+ * close, trilinear and anisotropic over the material's prefiltered pyramid far away; Pharr et
+ * al. 2024, shaders/texel_select.glsl); the mean over samples is the filtered shading. The
+ * random numbers depend on the pixel and on `spmmSample`, this frame's sample index: pass one
+ * `sampleUniform` ({value: 0}) to every material and set its value before each frame. `lodBias`
+ * (levels, default 0) shifts the level of detail, for benchmarks.
  */
 export class SPMMMaterial extends ShaderMaterial {
 	/**
 	 * @param {import("./SPMMLoader.js").SPMMAsset} asset
-	 * @param {{uvScale?: Vector2, quality?: string, knobs?: object}} [options] - uvScale: repeats
-	 *   of the material sample per mesh uv unit; knobs: on top of the preset
+	 * @param {{uvScale?: Vector2, quality?: string, knobs?: object, sampleUniform?: {value: number}}}
+	 *   [options] - uvScale: repeats of the material sample per mesh uv unit; knobs: on top of the
+	 *   preset; sampleUniform: the spmmSample uniform, shared (the material makes its own without)
 	 */
-	constructor(asset, { uvScale = new Vector2(1, 1), quality = "full", knobs = {} } = {}) {
+	constructor(
+		asset,
+		{ uvScale = new Vector2(1, 1), quality = "full", knobs = {}, sampleUniform = { value: 0 } } = {},
+	) {
 		super({
 			name: `SPMMMaterial(${asset.manifest.name})`,
 			glslVersion: GLSL3,
@@ -33,7 +45,8 @@ export class SPMMMaterial extends ShaderMaterial {
 			uniforms: UniformsUtils.merge([UniformsLib.lights, { spmmUvScale: { value: uvScale.clone() } }]),
 		});
 		// Textures are shared, not cloned by UniformsUtils.merge.
-		Object.assign(this.uniforms, spmmUniforms(asset));
+		// The sample uniform is assigned after the merge, which would clone it: it stays shared.
+		Object.assign(this.uniforms, spmmUniforms(asset, { sampleUniform }));
 		this.isSPMMMaterial = true;
 		this.asset = asset;
 		this._knobs = {};
@@ -65,12 +78,19 @@ export class SPMMMaterial extends ShaderMaterial {
 		return this._quality;
 	}
 
-	/** Sets any of maxLobes, residual, lpcaComponents, families; recompiles when defines change. */
+	/**
+	 * Sets any of maxLobes, residual, lpcaComponents, families, filter, pyramid; recompiles when
+	 * the defines change.
+	 */
 	setKnobs(knobs) {
 		this._knobs = { ...this._knobs, ...knobs };
 		const { light, view, manifest } = this.asset;
 		const defines = { ...spmmDefines(manifest, this._knobs).defines, ...directionDefines([light, view]) };
 		if (JSON.stringify(defines) !== JSON.stringify(this.defines)) {
+			// The level arrays hold exactly the SPMM_LEVELS the shader declares.
+			for (const [name, { value }] of Object.entries(levelUniforms(manifest, defines.SPMM_LEVELS))) {
+				this.uniforms[name].value = value;
+			}
 			this.defines = defines;
 			this.needsUpdate = true;
 		}
@@ -102,6 +122,20 @@ export class SPMMMaterial extends ShaderMaterial {
 	set families(list) {
 		this.setKnobs({ families: list });
 	}
+	get filter() {
+		return this.knobs.filter;
+	}
+	/** "stochastic" (one texel a sample from the pixel's footprint) or "nearest" (level 0). */
+	set filter(name) {
+		this.setKnobs({ filter: name });
+	}
+	get pyramid() {
+		return this.knobs.pyramid;
+	}
+	/** Whether the stochastic filter reads the prefiltered levels (false: level 0 alone). */
+	set pyramid(on) {
+		this.setKnobs({ pyramid: on });
+	}
 
 	// Edits: uniforms only, so the next frame shows them without a recompile.
 
@@ -126,5 +160,20 @@ export class SPMMMaterial extends ShaderMaterial {
 	}
 	set residualStrength(k) {
 		this.uniforms.spmmResidualStrength.value = k;
+	}
+
+	// Not knobs: the shared sample index, and a bias for benchmarks.
+
+	/** The spmmSample uniform ({value}), shared where the constructor was given one. */
+	get sampleUniform() {
+		return this.uniforms.spmmSample;
+	}
+	/** Added to the stochastic filter's level of detail, in levels (default 0). */
+	get lodBias() {
+		return this.uniforms.spmmLodBias.value;
+	}
+	set lodBias(bias) {
+		if (!Number.isFinite(bias)) throw new Error(`SPMMMaterial: lodBias ${bias} must be a finite number`);
+		this.uniforms.spmmLodBias.value = bias;
 	}
 }

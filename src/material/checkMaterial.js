@@ -1,6 +1,7 @@
 import { DataUtils } from "three";
 import { LOBE_FAMILIES, LOBE_TABLE_WIDTH, LOBES_PER_ROW, TEXELS_PER_LOBE } from "./constants.js";
 import { firstNonFinite } from "./firstNonFinite.js";
+import { materialLevels, residualLayers, validateLevels } from "./materialLevels.js";
 import { TEXTURE_FORMATS, TEXTURE_ROLES } from "./textureFormats.js";
 
 // check* (checkFile, checkMaterial): decoded data against the manifest that describes it (sizes,
@@ -14,7 +15,10 @@ import { TEXTURE_FORMATS, TEXTURE_ROLES } from "./textureFormats.js";
  * holds TEXELS_PER_LOBE RGBA16F texels a lobe, LOBE_TABLE_WIDTH texels a row, the family id in
  * the first channel of a lobe's first texel (docs/format.md). Every half float (lobe table,
  * residual, LPCA) must be finite, as the tool refuses to pack NaN and infinities: the shader would
- * render them black without an error. Throws an Error naming the file and the field.
+ * render them black without an error. With pyramid levels (manifest field levels) the texels,
+ * lobes and lpca textures are atlases of the manifest's textures.texels size, the residual holds
+ * every level's layers, and each level's texels are checked against its own clusters and lobes.
+ * Throws an Error naming the file and the field.
  *
  * @param {object} manifest
  * @param {Record<string, {width: number, height: number, layers: number, format: string,
@@ -23,8 +27,10 @@ import { TEXTURE_FORMATS, TEXTURE_ROLES } from "./textureFormats.js";
  * @param {number} viewCount
  */
 export function checkMaterial(manifest, textures, lightCount, viewCount) {
-	const { width, height } = manifest.texels;
+	const { width, height } = manifest.levels ? manifest.textures.texels : manifest.texels;
 	const model = manifest.model;
+	validateLevels(manifest, ""); // the loader's message names the manifest
+	const levels = materialLevels(manifest);
 	const k = model.lpcaComponents;
 	const spec = (role) => manifest.textures[role];
 	const fail = (role, message) => {
@@ -34,7 +40,7 @@ export function checkMaterial(manifest, textures, lightCount, viewCount) {
 		texels: [width, height, 0],
 		lobes: [width, height, model.maxLobes],
 		lobeTable: [LOBE_TABLE_WIDTH, Math.ceil(model.lobeTableSize / LOBES_PER_ROW), 0],
-		residual: model.residual === "none" ? null : [viewCount, lightCount, manifest.clusters * (1 + k)],
+		residual: model.residual === "none" ? null : [viewCount, lightCount, residualLayers(levels)],
 		lpca: k === 0 ? null : [width, height, Math.ceil(k / 4)],
 	};
 	for (const [role, size] of Object.entries(expected)) {
@@ -52,7 +58,8 @@ export function checkMaterial(manifest, textures, lightCount, viewCount) {
 			fail(
 				role,
 				`${texture.width}×${texture.height} with ${texture.layers} layers, expected ${w}×${h} with ${layers} ` +
-					`(texels ${width}×${height}, ${manifest.clusters} clusters, ${lightCount} lights, ${viewCount} views, ` +
+					`(texels ${width}×${height}${manifest.levels ? `, an atlas of ${levels.length} levels` : ""}, ` +
+					`${manifest.clusters} clusters, ${lightCount} lights, ${viewCount} views, ` +
 					`maxLobes ${model.maxLobes}, lobeTableSize ${model.lobeTableSize}, K = ${k})`,
 			);
 		}
@@ -75,6 +82,19 @@ export function checkMaterial(manifest, textures, lightCount, viewCount) {
 			fail("texels", `texel ${i / 2} has cluster ${texels[i]} of ${manifest.clusters}`);
 		if (texels[i + 1] > model.maxLobes)
 			fail("texels", `texel ${i / 2} has ${texels[i + 1]} lobes, maxLobes is ${model.maxLobes}`);
+	}
+	// Cluster ids are level-local: each level's texels against its own clusters and lobes.
+	for (const level of manifest.levels ? levels : []) {
+		for (let y = level.y; y < level.y + level.height; y++) {
+			for (let x = level.x; x < level.x + level.width; x++) {
+				const i = 2 * (y * width + x);
+				const where = `texel (${x}, ${y}) of level ${level.level} (field levels/${level.level})`;
+				if (texels[i] >= level.clusters)
+					fail("texels", `${where} has cluster ${texels[i]} of ${level.clusters}`);
+				if (texels[i + 1] > level.maxLobes)
+					fail("texels", `${where} has ${texels[i + 1]} lobes, the level's maxLobes is ${level.maxLobes}`);
+			}
+		}
 	}
 	const lobes = textures.lobes.data;
 	for (let i = 3; i < lobes.length; i += 4) {

@@ -30,3 +30,7 @@ export const CANVAS_MAX_SIZE = constants.canvas.maxSize;
  */
 export const MAX_EXPANSION = constants.expansion.maxRatio;
 export const EXPANSION_FLOOR = constants.expansion.floorBytes;
+/** The most major / minor of a stochastic filter's footprint (shaders/texel_select.glsl). */
+export const MAX_ANISOTROPY = constants.sampling.maxAnisotropy;
+/** The most levels a material's prefiltered pyramid holds (issue 13). */
+export const MAX_LEVELS = constants.maxLevels;

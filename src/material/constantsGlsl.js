@@ -7,7 +7,9 @@
  * - SPMM_LOBE_<FAMILY>: the family's index in lobeFamilies, its id in the lobe table;
  * - SPMM_<FAMILY>_<PARAMETER>_MIN and _MAX: the parameter's bounds, as GLSL float literals;
  * - SPMM_LOBE_TABLE_WIDTH, SPMM_TEXELS_PER_LOBE, SPMM_LOBES_PER_ROW: the lobe table's layout;
- * - SPMM_MAX_LOBES_PER_TEXEL, SPMM_MAX_LIGHTS: the most lobes a texel and lights a scene hold.
+ * - SPMM_MAX_LOBES_PER_TEXEL, SPMM_MAX_LIGHTS: the most lobes a texel and lights a scene hold;
+ * - SPMM_MAX_ANISOTROPY: sampling.maxAnisotropy, the most major / minor of a stochastic filter's
+ *   footprint (shaders/texel_select.glsl), as a float literal.
  *
  * @param {object} constants - the parsed schemas/constants.json
  * @returns {string}
@@ -48,6 +50,8 @@ export function constantsGlsl(constants) {
 		`#define SPMM_LOBES_PER_ROW ${width / perLobe}`,
 		`#define SPMM_MAX_LOBES_PER_TEXEL ${integer(constants.maxLobesPerTexel, "maxLobesPerTexel")}`,
 		`#define SPMM_MAX_LIGHTS ${integer(constants.maxLights, "maxLights")}`,
+		"// The footprint's major axis is at most this many times its minor axis (issue 13).",
+		`#define SPMM_MAX_ANISOTROPY ${floatLiteral(integer(constants.sampling?.maxAnisotropy, "sampling.maxAnisotropy"), "sampling.maxAnisotropy")}`,
 		"",
 	);
 	return lines.join("\n");

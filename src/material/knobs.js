@@ -1,14 +1,21 @@
 import { LOBE_FAMILIES } from "./lobeFamilies.js";
-import { QUALITY_PRESETS, RESIDUAL_MODES, spmmDefines } from "./spmmDefines.js";
+import { FILTERS, QUALITY_PRESETS, RESIDUAL_MODES, spmmDefines } from "./spmmDefines.js";
 
 // The two kinds of setting a material has (docs/scene.md). Knobs choose what the shader compiles
 // (a change recompiles it): how many lobes, which residual, how many LPCA components, which lobe
-// families. Edits are uniforms (the next frame shows them): a tint, a roughness scale, a residual
+// families, which texture filter and whether it uses the prefiltered pyramid (issue 13). Edits are uniforms (the next frame shows them): a tint, a roughness scale, a residual
 // strength. A quality preset names one set of knobs (QUALITY_PRESETS); knobs given on top of it
 // replace its values one by one, and every knob is clamped to what the material packs.
 
 /** The knobs, in the order the panel shows them. */
-export const KNOB_NAMES = Object.freeze(["maxLobes", "residual", "lpcaComponents", "families"]);
+export const KNOB_NAMES = Object.freeze([
+	"maxLobes",
+	"residual",
+	"lpcaComponents",
+	"families",
+	"filter",
+	"pyramid",
+]);
 
 /** The live edits of a material. */
 export const EDIT_NAMES = Object.freeze(["tint", "roughnessScale", "residualStrength"]);
@@ -18,7 +25,8 @@ export const PRESET_NAMES = Object.freeze(Object.keys(QUALITY_PRESETS));
 
 /**
  * What a material packs, and so the most each knob can give: its lobe count, the residual modes
- * up to its own, its LPCA components and its lobe families (in id order), from its manifest.
+ * up to its own, its LPCA components, its lobe families (in id order), the filters, and its
+ * pyramid levels (1 where it has none: the knob pyramid then changes nothing), from its manifest.
  */
 export function knobLimits(manifest) {
 	const model = manifest.model;
@@ -28,12 +36,14 @@ export function knobLimits(manifest) {
 		residual: modes.slice(0, modes.indexOf(model.residual) + 1),
 		lpcaComponents: model.lpcaComponents,
 		families: LOBE_FAMILIES.filter((f) => model.families.includes(f)),
+		filter: Object.keys(FILTERS),
+		levels: manifest.levels?.length ?? 1,
 	};
 }
 
 /**
  * The knobs a material compiles with under `preset` and the knob layers given (later ones win),
- * clamped to what it packs: {maxLobes, residual, lpcaComponents, families}.
+ * clamped to what it packs: {maxLobes, residual, lpcaComponents, families, filter, pyramid}.
  */
 export function effectiveKnobs(manifest, preset, ...layers) {
 	return spmmDefines(manifest, presetKnobs(preset, ...layers)).knobs;

@@ -5,6 +5,13 @@ import { familyDefines } from "./lobeFamilies.js";
 /** The residual modes in increasing cost, and the value of SPMM_RESIDUAL_MODE for each. */
 export const RESIDUAL_MODES = Object.freeze({ none: 0, mean: 1, lpca: 2 });
 
+/**
+ * The texture filters and the value of SPMM_FILTER for each (issue 13): "stochastic" picks one
+ * texel a sample from the pixel's footprint (shaders/texel_select.glsl; Pharr et al. 2024),
+ * "nearest" reads the level-0 texel under the uv.
+ */
+export const FILTERS = Object.freeze({ nearest: 0, stochastic: 1 });
+
 /** The most LPCA components a manifest may hold (schemas/manifest.schema.json). */
 const MAX_LPCA_COMPONENTS = manifestSchema.properties.model.properties.lpcaComponents.maximum;
 
@@ -12,6 +19,8 @@ const MAX_LPCA_COMPONENTS = manifestSchema.properties.model.properties.lpcaCompo
  * Render-time quality presets: each names a full set of the knobs maxLobes, residual and
  * lpcaComponents (families: all packed), clamped by spmmDefines to what a material packs, so
  * "full" uses everything packed. The pack tiers of `spmm pack --quality` ship what these use.
+ * The filter knobs (filter, pyramid) are not part of any preset: they keep their own values
+ * (by default stochastic over the pyramid) whatever the preset.
  */
 export const QUALITY_PRESETS = {
 	full: { maxLobes: MAX_LOBES_PER_TEXEL, residual: "lpca", lpcaComponents: MAX_LPCA_COMPONENTS },
@@ -23,11 +32,15 @@ export const QUALITY_PRESETS = {
 /**
  * What a material compiles with: the knobs clamped to what the manifest packs, and the GLSL
  * defines of shaders/evaluate_spmm.glsl (a scene compiles only what it uses: the families
- * present, the largest lobe count, the LPCA components in use, the residual mode).
+ * present, the largest lobe count, the LPCA components in use, the residual mode) and of
+ * shaders/texel_select.glsl: SPMM_FILTER (FILTERS) and SPMM_LEVELS, the pyramid levels compiled
+ * in (the manifest's levels with the stochastic filter and pyramid on, else 1). The knob
+ * `pyramid` comes back false where the material has one level.
  *
  * @param {object} manifest - a validated manifest (version 2)
  * @param {{maxLobes?: number, residual?: "none"|"mean"|"lpca", lpcaComponents?: number,
- *   families?: string[], unoptimised?: boolean|number}} [knobs] - families: the subset of the
+ *   families?: string[], filter?: "stochastic"|"nearest", pyramid?: boolean,
+ *   unoptimised?: boolean|number}} [knobs] - families: the subset of the
  *   manifest's to keep (all); unoptimised: for `npm run bench` only, the shader without the
  *   optimisations, true or the bit flags of SPMM_UNOPTIMISED (shaders/evaluate_spmm.glsl)
  */
@@ -43,10 +56,18 @@ export function spmmDefines(manifest, knobs = {}) {
 			? Math.max(0, Math.min(knobs.lpcaComponents ?? model.lpcaComponents, model.lpcaComponents))
 			: 0;
 	const families = (knobs.families ?? model.families).filter((f) => model.families.includes(f));
+	const filter = knobs.filter ?? "stochastic";
+	if (!Object.hasOwn(FILTERS, filter)) throw new Error(`filter ${filter}: expected stochastic or nearest`);
+	if (knobs.pyramid !== undefined && typeof knobs.pyramid !== "boolean")
+		throw new Error(`pyramid ${knobs.pyramid}: expected true or false`);
+	const levels = manifest.levels?.length ?? 1; // none: one level (src/material/materialLevels.js)
+	const pyramid = (knobs.pyramid ?? true) && levels > 1;
 	const defines = {
 		SPMM_MAX_LOBES: maxLobes,
 		SPMM_RESIDUAL_MODE: RESIDUAL_MODES[residual],
 		SPMM_LPCA: lpca,
+		SPMM_FILTER: FILTERS[filter],
+		SPMM_LEVELS: filter === "stochastic" && pyramid ? levels : 1,
 		...familyDefines(families),
 	};
 	if (knobs.unoptimised) {
@@ -55,5 +76,5 @@ export function spmmDefines(manifest, knobs = {}) {
 			throw new Error(`unoptimised ${knobs.unoptimised}: expected true or bit flags 1…7`);
 		defines.SPMM_UNOPTIMISED = flags;
 	}
-	return { knobs: { maxLobes, residual, lpcaComponents: lpca, families }, defines };
+	return { knobs: { maxLobes, residual, lpcaComponents: lpca, families, filter, pyramid }, defines };
 }

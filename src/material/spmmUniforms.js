@@ -1,8 +1,17 @@
 import { Color } from "three";
 import { directionUniforms } from "./directionTexture.js";
+import { materialLevels } from "./materialLevels.js";
 
-/** The uniforms of shaders/spmm_uniforms.glsl for a loaded SPMMAsset. */
-export function spmmUniforms(asset) {
+/**
+ * The uniforms of shaders/spmm_uniforms.glsl for a loaded SPMMAsset, with the first `levels`
+ * pyramid levels (SPMM_LEVELS, src/material/spmmDefines.js: the arrays hold exactly what the
+ * shader declares). spmmSample is `sampleUniform` when given (one {value} object shared by every
+ * material, whose value the viewer sets before each frame), else a uniform of its own.
+ *
+ * @param {import("./SPMMLoader.js").SPMMAsset} asset
+ * @param {{levels?: number, sampleUniform?: {value: number}}} [options]
+ */
+export function spmmUniforms(asset, { levels = 1, sampleUniform = { value: 0 } } = {}) {
 	const t = asset.textures;
 	return {
 		spmmTexels: { value: t.texels },
@@ -12,9 +21,27 @@ export function spmmUniforms(asset) {
 		spmmRoughnessScale: { value: 1 },
 		spmmResidualStrength: { value: 1 },
 		spmmResidual: { value: t.residual ?? null },
-		spmmResidualStride: { value: 1 + asset.manifest.model.lpcaComponents },
 		spmmLpca: { value: t.lpca ?? null },
+		...levelUniforms(asset.manifest, levels),
+		spmmSample: sampleUniform,
+		spmmLodBias: { value: 0 },
 		...directionUniforms("spmmLight", asset.light, asset.light.texture),
 		...directionUniforms("spmmView", asset.view, asset.view.texture),
+	};
+}
+
+/**
+ * spmmLevelRect (x, y, width, height) and spmmLevelResidual (residual layer, LPCA components) of
+ * a manifest's first `count` levels, as the flat Int32Arrays three passes to uniform4iv and
+ * uniform2iv.
+ */
+export function levelUniforms(manifest, count = 1) {
+	const levels = materialLevels(manifest);
+	if (!Number.isInteger(count) || count < 1 || count > levels.length)
+		throw new Error(`levelUniforms: ${count} levels of the ${levels.length} the material has`);
+	const used = levels.slice(0, count);
+	return {
+		spmmLevelRect: { value: Int32Array.from(used.flatMap((l) => [l.x, l.y, l.width, l.height])) },
+		spmmLevelResidual: { value: Int32Array.from(used.flatMap((l) => [l.residualLayer, l.lpcaComponents])) },
 	};
 }

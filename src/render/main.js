@@ -2,7 +2,8 @@ import { Viewer } from "../viewer/Viewer.js";
 
 // Entry of render.html, the page scripts/render.mjs drives for headless rendering. It renders
 // nothing on its own: the script calls window.spmmRender() once, which loads the scene,
-// renders exactly one frame at the requested size and returns that frame as PNG bytes (base64).
+// accumulates the requested samples per pixel at the requested size (the converged mean, the
+// same bytes on every run: docs/rendering.md) and returns it as PNG bytes (base64).
 // Failures come back as {kind, message, url?} with kind "webgl", "scene" or "asset", which the
 // script maps to its exit codes (docs/render.md).
 
@@ -61,11 +62,12 @@ function base64(bytes) {
 }
 
 /**
- * @param {{scene: object, baseUrl: string, where: string, width: number, height: number}} job
+ * @param {{scene: object, baseUrl: string, where: string, width: number, height: number,
+ *   samples: number}} job - frameMs of the result: the time of all the samples
  * @returns {Promise<{ok: true, png: string, renderer: string, loadMs: number, frameMs: number}
  *   | {ok: false, kind: "webgl"|"scene"|"asset", message: string, url?: string}>}
  */
-async function spmmRender({ scene, baseUrl, where, width, height }) {
+async function spmmRender({ scene, baseUrl, where, width, height, samples }) {
 	const canvas = document.getElementById("render");
 	let viewer;
 	const shaderErrors = [];
@@ -92,10 +94,10 @@ async function spmmRender({ scene, baseUrl, where, width, height }) {
 		return { ok: false, kind: "scene", message: error.message };
 	}
 	const loadMs = performance.now() - start;
-	// Every load has finished; screenshot() renders one frame at this size and reads it back in
-	// the same task, so the frames that requestRender() queued cannot race it.
+	// Every load has finished; screenshot() accumulates the samples at this size and reads the
+	// mean back in the same task, so the frames that requestRender() queued cannot race it.
 	viewer.setSize(width, height);
-	const png = await viewer.screenshot({ width, height });
+	const png = await viewer.screenshot({ width, height, samples });
 	if (viewer.contextLost) return { ok: false, kind: "webgl", message: "the WebGL context was lost" };
 	if (shaderErrors.length) {
 		return { ok: false, kind: "webgl", message: `a shader failed to compile:\n${shaderErrors.join("\n")}` };

@@ -13,17 +13,42 @@ import {
 } from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
+import constants from "../../schemas/constants.json" with { type: "json" };
 import { MAX_LIGHTS } from "../material/constants.js";
 import { fetchBytes } from "../material/fetchFile.js";
 import { EDIT_NAMES, effectiveKnobs, KNOB_NAMES, PRESET_NAMES, pickEdits } from "../material/knobs.js";
 import { SPMMLoader } from "../material/SPMMLoader.js";
 import { SPMMMaterial } from "../material/SPMMMaterial.js";
+import { Accumulator } from "./Accumulator.js";
+import { DEFAULT_FRAME_BUDGET_MS, governFrame, initialGovernor, MAX_RENDER_SCALE } from "./frameGovernor.js";
+import { jitter } from "./jitter.js";
 import { upgradeMaterial, upgradeScene } from "./upgradeScene.js";
 import { validateKnobs, validateScene } from "./validateScene.js";
 import { MAX_SCALE, validateCamera, validateLight } from "./validateSceneValues.js";
 
 const MM_PER_UV = 10; // the demo models' convention: 1 uv unit = 10 mm of surface (public/models)
 const DEFAULT_LIGHTS = [{ direction: [0.6, 0.9, 0.8], color: [1, 1, 1], intensity: Math.PI }];
+/** Samples per pixel an accumulation gathers when the scene gives none, and the most it may ask for. */
+export const DEFAULT_SAMPLES = constants.sampling.defaultSamples;
+export const MAX_SAMPLES = constants.sampling.maxSamples;
+/** The frame budget's bounds in milliseconds (the scene schema's frameBudgetMs). */
+export const MIN_FRAME_BUDGET_MS = 1;
+export const MAX_FRAME_BUDGET_MS = 1000;
+/** The largest device pixel ratio the viewer takes (a drawing buffer of 8 × 8 pixels a CSS pixel). */
+export const MAX_PIXEL_RATIO = 8;
+/** How long after the controls' last "end" the interaction counts as over (a wheel zoom's ticks), in ms. */
+const INTERACTION_TAIL_MS = 150;
+/** The knobs a material keeps under the governor's cheaper preset: how it filters, not what it costs. */
+const FILTER_KNOBS = ["filter", "pyramid"];
+/** The uniforms of an SPMMMaterial that its fast twin shares (edits, tiling, sample, LOD bias). */
+const SHARED_UNIFORMS = [
+	"spmmTint",
+	"spmmRoughnessScale",
+	"spmmResidualStrength",
+	"spmmUvScale",
+	"spmmSample",
+	"spmmLodBias",
+];
 
 /**
  * The viewer: glTF models whose material slots carry SPMM materials, directional lights, a
@@ -36,8 +61,16 @@ const DEFAULT_LIGHTS = [{ direction: [0.6, 0.9, 0.8], color: [1, 1, 1], intensit
  * material) and the material's own (`setMaterialKnobs`), clamped to what it packs
  * (`effectiveKnobs`). Edits are the material's alone (`editMaterial`).
  *
+ * Rendering (docs/rendering.md, issue 13): every change restarts an accumulation of jittered
+ * samples (src/viewer/jitter.js) into a float mean (src/viewer/Accumulator.js), one sample an
+ * animation frame, until `samples` (setSamples, the scene's `samples`, default 64); then nothing
+ * renders until the next change. While the user drags or zooms (or `setInteracting(true)`),
+ * frames are one sample at the render scale the frame governor picks (src/viewer/frameGovernor.js)
+ * to meet `frameBudgetMs`, and with the preset "fast" when even the smallest scale is over it.
+ * `renderSamples(n)` accumulates n samples at once; `screenshot()` shows the converged mean.
+ *
  * Events: "progress" ({loaded, total} bytes), "loaded", "error" ({message}), "render"
- * ({frameMs}), "contextlost", "contextrestored". A failed or superseded `loadScene` cancels its
+ * ({frameMs, samples, mode}, after every frame), "contextlost", "contextrestored". A failed or superseded `loadScene` cancels its
  * downloads still in flight, and no progress event follows its error.
  *
  * GPU resources follow what is shown: a material instance that no slot uses is disposed (or
@@ -50,7 +83,7 @@ export class Viewer extends EventTarget {
 		super();
 		this.canvas = canvas;
 		this.renderer = new WebGLRenderer({ canvas, antialias: false });
-		this.renderer.setPixelRatio(pixelRatio);
+		this.renderer.setPixelRatio(checkPixelRatio(pixelRatio, "Viewer"));
 		this.renderer.setSize(width, height, false);
 		this.renderer.outputColorSpace = SRGBColorSpace;
 		this.renderer.toneMapping = NeutralToneMapping;
@@ -63,6 +96,13 @@ export class Viewer extends EventTarget {
 		canvas.tabIndex = 0; // focusable, so that the keyboard reaches the controls
 		this.controls.listenToKeyEvents(canvas); // arrow keys pan when the canvas has focus
 		this.controls.addEventListener("change", () => this.requestRender());
+		// Orbit, pan and wheel zoom are interactions; a wheel zoom's ticks each start and end at
+		// once, so the end counts after a short tail.
+		this.controls.addEventListener("start", () => this.setInteracting(true));
+		this.controls.addEventListener("end", () => {
+			clearTimeout(this.interactionTimer);
+			this.interactionTimer = setTimeout(() => this.setInteracting(false), INTERACTION_TAIL_MS);
+		});
 		this.models = new Map(); // id → {url, root, slots: Map(slot → meshes)}
 		this.materials = new Map(); // id → {url, asset, knobs, edits, instances: Map(scale → SPMMMaterial)}
 		this.assignments = new Map(); // `${model}/${slot}` → {model, slot, material, scale}
@@ -70,7 +110,18 @@ export class Viewer extends EventTarget {
 		this.knobs = {}; // on top of the preset, for every material
 		this.bytesLoaded = 0;
 		this.lastFrameMs = 0;
-		this.pending = false;
+		this.pending = false; // an animation frame is requested
+		this.mode = "refining"; // of the last frame: "interactive" | "refining" | "converged"
+		this.renderScale = MAX_RENDER_SCALE; // of the last frame
+		this.restart = true; // the next frame starts the accumulation again
+		this.accumulator = new Accumulator(this.renderer);
+		this.sampleUniform = { value: 0 }; // spmmSample of every SPMMMaterial: the sample index
+		this.samples = DEFAULT_SAMPLES;
+		this.frameBudgetMs = DEFAULT_FRAME_BUDGET_MS;
+		this.interacting = false;
+		this.governor = initialGovernor(); // its scale and preset while interacting
+		this.fastTwins = new Map(); // SPMMMaterial → its twin with the preset fast (the governor's)
+		this.fastShown = false; // the twins are on the meshes
 		this.contextLost = false;
 		this.loads = new Map(); // url → Promise, so a material used twice is fetched once
 		this.sceneLoad = null; // the AbortController of the loadScene in progress
@@ -83,6 +134,7 @@ export class Viewer extends EventTarget {
 			// three re-creates its GL state; textures and programs upload again from the data they
 			// keep (DataTexture arrays, geometry buffers) on the next render.
 			this.contextLost = false;
+			this.restart = true;
 			this.render();
 			this.dispatchEvent(new Event("contextrestored"));
 		});
@@ -108,6 +160,8 @@ export class Viewer extends EventTarget {
 			this.name = scene.name;
 			this.quality = scene.quality;
 			this.knobs = { ...scene.knobs };
+			this.samples = scene.samples ?? DEFAULT_SAMPLES;
+			this.frameBudgetMs = scene.frameBudgetMs ?? DEFAULT_FRAME_BUDGET_MS;
 			if (scene.background) this.scene.background = new Color(scene.background);
 			if (scene.canvas) this.setSize(scene.canvas.width ?? this.width, scene.canvas.height ?? this.height);
 			const used = new Set(scene.assignments.map((a) => a.material));
@@ -168,6 +222,8 @@ export class Viewer extends EventTarget {
 			},
 			quality: this.quality,
 			...(Object.keys(this.knobs).length ? { knobs: { ...this.knobs } } : {}),
+			samples: this.samples,
+			frameBudgetMs: this.frameBudgetMs,
 		};
 	}
 
@@ -180,7 +236,8 @@ export class Viewer extends EventTarget {
 	#clear() {
 		for (const model of this.models.values()) this.scene.remove(model.root);
 		for (const model of this.models.values()) disposeModel(model);
-		for (const material of this.materials.values()) for (const m of material.instances.values()) m.dispose();
+		for (const material of this.materials.values())
+			for (const m of material.instances.values()) this.#disposeInstance(m);
 		this.models.clear();
 		this.materials.clear();
 		this.assignments.clear();
@@ -202,7 +259,7 @@ export class Viewer extends EventTarget {
 		for (const material of this.materials.values()) {
 			for (const [scale, instance] of material.instances) {
 				if (used.has(instance)) continue;
-				instance.dispose();
+				this.#disposeInstance(instance);
 				material.instances.delete(scale);
 			}
 			if (!usedAssets.has(material.asset)) material.asset.dispose();
@@ -379,11 +436,14 @@ export class Viewer extends EventTarget {
 				material.instances.delete(idle);
 				instance.uniforms.spmmUvScale.value.copy(uvScale);
 			} else {
-				instance = new SPMMMaterial(material.asset, {
-					uvScale,
-					quality: this.quality,
-					knobs: { ...this.knobs, ...material.knobs },
-				});
+				instance = this.#shareSample(
+					new SPMMMaterial(material.asset, {
+						uvScale,
+						quality: this.quality,
+						knobs: { ...this.knobs, ...material.knobs },
+						sampleUniform: this.sampleUniform,
+					}),
+				);
 				applyEdits(instance, material.edits);
 			}
 			material.instances.set(scale, instance);
@@ -391,10 +451,66 @@ export class Viewer extends EventTarget {
 		return material.instances.get(scale);
 	}
 
-	/** Puts the knobs in force on every instance of `material`. */
+	/**
+	 * The sample index uniform shared by every material (design: SPMMMaterial's option
+	 * sampleUniform); set here too, so that a material without the option shares it as well.
+	 */
+	#shareSample(instance) {
+		if (instance.uniforms.spmmSample !== this.sampleUniform)
+			instance.uniforms.spmmSample = this.sampleUniform;
+		return instance;
+	}
+
+	/** Puts the knobs in force on every instance of `material` (and on its fast twin's filter). */
 	#applyKnobs(material) {
+		const knobs = { ...this.knobs, ...material.knobs };
 		for (const instance of material.instances.values()) {
-			instance.setQuality(this.quality, { ...this.knobs, ...material.knobs });
+			instance.setQuality(this.quality, knobs);
+			this.fastTwins.get(instance)?.setQuality("fast", filterKnobs(knobs));
+		}
+	}
+
+	/**
+	 * The governor's cheaper twin of an instance: the preset fast (with the instance's filter
+	 * knobs), sharing its uniform objects of edits, tiling and the sample index, so a change
+	 * reaches both. A twin of its own keeps both programs compiled: switching a material's preset
+	 * back and forth would recompile (three releases a program no material uses).
+	 */
+	#fastTwin(instance) {
+		if (!this.fastTwins.has(instance)) {
+			const entry = [...this.materials.values()].find((m) => [...m.instances.values()].includes(instance));
+			const knobs = entry ? { ...this.knobs, ...entry.knobs } : {};
+			const twin = new SPMMMaterial(instance.asset, {
+				quality: "fast",
+				knobs: filterKnobs(knobs),
+				sampleUniform: this.sampleUniform,
+			});
+			for (const name of SHARED_UNIFORMS) {
+				if (instance.uniforms[name]) twin.uniforms[name] = instance.uniforms[name];
+			}
+			twin.userData.fullQuality = instance;
+			this.fastTwins.set(instance, twin);
+		}
+		return this.fastTwins.get(instance);
+	}
+
+	#disposeInstance(instance) {
+		instance.dispose();
+		this.fastTwins.get(instance)?.dispose();
+		this.fastTwins.delete(instance);
+	}
+
+	/** Puts the fast twins on every mesh (`fast`), or the instances back. */
+	#showFast(fast) {
+		this.fastShown = fast;
+		for (const model of this.models.values()) {
+			for (const meshes of model.slots.values()) {
+				for (const mesh of meshes) {
+					const full = mesh.material.userData?.fullQuality ?? mesh.material;
+					if (!full.isSPMMMaterial) continue;
+					mesh.material = fast ? this.#fastTwin(full) : full;
+				}
+			}
 		}
 	}
 
@@ -492,6 +608,7 @@ export class Viewer extends EventTarget {
 		this.requestRender();
 	}
 
+	/** The canvas size in CSS pixels; the drawing buffer is that times the pixel ratio. */
 	setSize(width, height) {
 		this.renderer.setSize(width, height, false);
 		this.camera.aspect = width / height;
@@ -509,8 +626,16 @@ export class Viewer extends EventTarget {
 
 	// --- rendering ------------------------------------------------------------------------------
 
-	/** Renders in the next animation frame, once, however often it is called before then. */
+	/**
+	 * Starts the accumulation again from the next animation frame (every change calls it), once,
+	 * however often it is called before then.
+	 */
 	requestRender() {
+		this.restart = true;
+		this.#schedule();
+	}
+
+	#schedule() {
 		if (this.pending) return;
 		this.pending = true;
 		requestAnimationFrame(() => {
@@ -519,16 +644,152 @@ export class Viewer extends EventTarget {
 		});
 	}
 
+	/**
+	 * Renders one frame now. After a change while interacting: one sample at the governor's render
+	 * scale (and preset). Else the next sample of the accumulation (the first after a change or an
+	 * interactive frame), until `samples`; then it asks for the next frame while samples are
+	 * missing. Either way it shows the mean.
+	 */
 	render() {
 		if (this.contextLost) return;
 		const start = performance.now();
-		this.renderer.render(this.scene, this.camera);
+		const interactive = this.interacting && this.restart;
+		if (interactive) {
+			if (this.governor.fast !== this.fastShown) this.#showFast(this.governor.fast);
+			this.renderScale = this.governor.scale;
+			this.#resizeAccumulator(this.renderScale);
+			this.accumulator.reset();
+			this.#addSample();
+		} else {
+			if (this.fastShown) this.#showFast(false);
+			this.renderScale = MAX_RENDER_SCALE;
+			this.#resizeAccumulator(MAX_RENDER_SCALE);
+			if (this.restart || this.mode === "interactive") this.accumulator.reset();
+			if (this.accumulator.count < this.samples) this.#addSample();
+		}
+		this.restart = false;
+		this.accumulator.display(this.scene.background);
+		this.accumulator.finish(); // the frame's time includes the GPU's work (SwiftShader: CPU)
 		this.lastFrameMs = performance.now() - start;
-		this.dispatchEvent(new CustomEvent("render", { detail: { frameMs: this.lastFrameMs } }));
+		this.mode = interactive
+			? "interactive"
+			: this.accumulator.count < this.samples
+				? "refining"
+				: "converged";
+		if (interactive) {
+			this.governor = governFrame(this.governor, { frameMs: this.lastFrameMs, budgetMs: this.frameBudgetMs });
+		} else if (this.mode === "refining") {
+			this.#schedule();
+		}
+		this.#rendered();
 	}
 
-	/** PNG bytes of a fresh frame of exactly width × height pixels (the canvas size by default). */
-	async screenshot({ width = this.width, height = this.height } = {}) {
+	/**
+	 * Accumulates `n` samples now, at full scale and the scene's quality, from sample 0, and shows
+	 * their mean: the converged picture, the same on every run. Then goes on as render() does
+	 * (up to `samples` if n is fewer).
+	 */
+	renderSamples(n = this.samples) {
+		checkSamples(n, "renderSamples");
+		if (this.contextLost) return;
+		const start = performance.now();
+		if (this.fastShown) this.#showFast(false);
+		this.renderScale = MAX_RENDER_SCALE;
+		this.#resizeAccumulator(MAX_RENDER_SCALE);
+		this.accumulator.reset();
+		for (let i = 0; i < n; i++) this.#addSample();
+		this.restart = false;
+		this.accumulator.display(this.scene.background);
+		this.accumulator.finish();
+		this.lastFrameMs = performance.now() - start;
+		this.mode = this.accumulator.count < this.samples ? "refining" : "converged";
+		if (this.mode === "refining") this.#schedule();
+		this.#rendered();
+	}
+
+	/**
+	 * The accumulation's mean: {width, height, count, data}, linear radiance (no tone mapping)
+	 * premultiplied by coverage over a transparent background, RGBA, rows from the top, in a
+	 * Float32Array (for benchmarks and tests; renderSamples(n) first for n samples).
+	 */
+	readMean() {
+		return this.accumulator.readMean();
+	}
+
+	/** The next sample of the accumulation: the shared sample index, the camera jittered by it. */
+	#addSample() {
+		const i = this.accumulator.count;
+		this.sampleUniform.value = i;
+		if (i > 0) {
+			const { width, height } = this.accumulator;
+			const [x, y] = jitter(i);
+			this.camera.setViewOffset(width, height, x, y, width, height);
+		}
+		try {
+			this.accumulator.add(this.scene, this.camera);
+		} finally {
+			if (i > 0) this.camera.clearViewOffset();
+		}
+	}
+
+	/** The accumulator at `scale` × the drawing buffer (a new size starts it again). */
+	#resizeAccumulator(scale) {
+		const buffer = this.renderer.getDrawingBufferSize(new Vector2());
+		this.accumulator.setSize(
+			Math.max(1, Math.round(buffer.x * scale)),
+			Math.max(1, Math.round(buffer.y * scale)),
+		);
+	}
+
+	#rendered() {
+		const detail = { frameMs: this.lastFrameMs, samples: this.accumulator.count, mode: this.mode };
+		this.dispatchEvent(new CustomEvent("render", { detail }));
+	}
+
+	/** Samples per pixel to accumulate while nothing changes (1 … MAX_SAMPLES). */
+	setSamples(n) {
+		checkSamples(n, "setSamples");
+		this.samples = n;
+		// The mean so far stays (it is a running mean); more samples go on from it, fewer start again.
+		if (this.accumulator.count > n) this.requestRender();
+		else if (!this.interacting && this.accumulator.count < n) this.#schedule();
+	}
+
+	/** The frame time the governor aims at while interacting, in milliseconds (1 … 1000). */
+	setFrameBudget(ms) {
+		if (typeof ms !== "number" || !(ms >= MIN_FRAME_BUDGET_MS && ms <= MAX_FRAME_BUDGET_MS)) {
+			throw new Error(
+				`setFrameBudget: ${ms} ms is not a number from ${MIN_FRAME_BUDGET_MS} to ${MAX_FRAME_BUDGET_MS}`,
+			);
+		}
+		this.frameBudgetMs = ms;
+	}
+
+	/**
+	 * Whether the user is interacting (the orbit controls call it; scripts may too): the frames
+	 * of changes are then the governor's. A press that changes nothing leaves the accumulation
+	 * going; when the interaction ends, the scale returns to 1 and the accumulation starts again.
+	 */
+	setInteracting(interacting) {
+		clearTimeout(this.interactionTimer);
+		const on = Boolean(interacting);
+		if (on === this.interacting) return;
+		this.interacting = on;
+		if (on) return;
+		// The next interaction starts where this one's scale ended, at the scene's quality.
+		this.governor = initialGovernor(this.governor.scale);
+		if (this.mode === "interactive" || this.fastShown) this.requestRender();
+	}
+
+	/** The device pixel ratio: the drawing buffer is the CSS size times it (screenshots stay at 1). */
+	setPixelRatio(ratio) {
+		this.renderer.setPixelRatio(checkPixelRatio(ratio, "setPixelRatio"));
+		this.requestRender();
+	}
+
+	/** PNG bytes of the mean of `samples` fresh samples at exactly width × height pixels. */
+	async screenshot({ width = this.width, height = this.height, samples = this.samples } = {}) {
+		checkSamples(samples, "screenshot");
 		// A lost context draws nothing: toDataURL would give a blank picture without an error.
 		if (this.contextLost || this.renderer.getContext().isContextLost()) {
 			throw Object.assign(
@@ -543,7 +804,7 @@ export class Viewer extends EventTarget {
 			this.renderer.setPixelRatio(1);
 			this.setSize(width, height);
 		}
-		this.render();
+		this.renderSamples(samples);
 		const url = this.canvas.toDataURL("image/png"); // same task as the render: no preserved buffer needed
 		if (resize) {
 			this.renderer.setPixelRatio(old.pixelRatio);
@@ -555,13 +816,22 @@ export class Viewer extends EventTarget {
 
 	getStats() {
 		const info = this.renderer.info;
+		const count = this.accumulator.count;
 		return {
 			frameMs: this.lastFrameMs,
+			samples: count,
+			targetSamples: this.samples,
+			renderScale: this.renderScale,
+			mode: this.mode === "interactive" ? "interactive" : count < this.samples ? "refining" : "converged",
+			interactionQuality: this.governor.fast ? "fast" : this.quality,
+			frameBudgetMs: this.frameBudgetMs,
+			pixelRatio: this.renderer.getPixelRatio(),
+			accumulation: this.accumulator.type,
 			lights: this.lights.length,
 			materials: this.materials.size,
 			models: this.models.size,
 			bytesLoaded: this.bytesLoaded,
-			triangles: info.render.triangles,
+			triangles: this.accumulator.triangles,
 			programs: info.programs?.length ?? 0,
 		};
 	}
@@ -575,10 +845,30 @@ export class Viewer extends EventTarget {
 	}
 
 	dispose() {
+		clearTimeout(this.interactionTimer);
 		this.clear();
+		this.accumulator.dispose();
 		this.controls.dispose();
 		this.renderer.dispose();
 	}
+}
+
+function checkSamples(n, where) {
+	if (!Number.isInteger(n) || n < 1 || n > MAX_SAMPLES) {
+		throw new Error(`${where}: samples ${n} is not a whole number from 1 to ${MAX_SAMPLES}`);
+	}
+}
+
+function checkPixelRatio(ratio, where) {
+	if (typeof ratio !== "number" || !(ratio > 0 && ratio <= MAX_PIXEL_RATIO)) {
+		throw new Error(`${where}: pixel ratio ${ratio} is not a number above 0 and at most ${MAX_PIXEL_RATIO}`);
+	}
+	return ratio;
+}
+
+/** The filter knobs among `knobs`. */
+function filterKnobs(knobs) {
+	return Object.fromEntries(FILTER_KNOBS.filter((k) => knobs[k] !== undefined).map((k) => [k, knobs[k]]));
 }
 
 function applyEdits(instance, edits) {

@@ -93,6 +93,12 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 			return { material, knobs: { ...viewer.materials.get(material).knobs } };
 		},
 
+		async setSamples({ samples, frameBudgetMs }) {
+			if (samples !== undefined) viewer.setSamples(samples);
+			if (frameBudgetMs !== undefined) viewer.setFrameBudget(frameBudgetMs);
+			return { samples: viewer.samples, frameBudgetMs: viewer.frameBudgetMs };
+		},
+
 		async editMaterial({ id, families, ...edits }) {
 			if (!viewer.materials.has(id)) throw new Error(`editMaterial: no material ${id}`);
 			// families: the older form of the material's knobs.families.
@@ -101,13 +107,13 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 			return { id, ...viewer.materials.get(id).edits, ...materialKnobs(id) };
 		},
 
-		async screenshot({ width = viewer.width, height = viewer.height }) {
-			const png = await viewer.screenshot({ width, height });
+		async screenshot({ width = viewer.width, height = viewer.height, samples = viewer.samples }) {
+			const png = await viewer.screenshot({ width, height, samples });
 			const bytes =
 				png.byteOffset === 0 && png.byteLength === png.buffer.byteLength
 					? png.buffer
 					: png.buffer.slice(png.byteOffset, png.byteOffset + png.byteLength);
-			return { mimeType: "image/png", width, height, bytes };
+			return { mimeType: "image/png", width, height, samples, bytes };
 		},
 
 		async getStats() {

@@ -7,7 +7,7 @@ import { compareImages } from "./compareImages.js";
 // of the panel and an added light change the picture; the panel shows each material's knobs
 // within what it packs; the scene saved by getScene() loads back to the same picture; a lost
 // WebGL context is restored to the same picture, with events.
-const SIZE = "?width=240&height=180&panel=1";
+const SIZE = "?width=240&height=180&panel=1&samples=2"; // few samples: accumulation is not under test here
 
 async function shot(page) {
 	const bytes = await page.evaluate(async () => Array.from(await window.spmmViewer.screenshot()));

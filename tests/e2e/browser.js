@@ -9,9 +9,9 @@ export function launchBrowser() {
  * Opens `path` on the test server and records every console error, page error and failed
  * request in page.problems; tests assert that list is empty (any console error fails).
  */
-export async function openPage(browser, path, { width = 800, height = 600 } = {}) {
+export async function openPage(browser, path, { width = 800, height = 600, deviceScaleFactor = 1 } = {}) {
 	const page = await browser.newPage();
-	await page.setViewport({ width, height, deviceScaleFactor: 1 });
+	await page.setViewport({ width, height, deviceScaleFactor });
 	page.problems = [];
 	page.on("console", (message) => {
 		if (message.type() === "error") page.problems.push(`console: ${message.text()}`);

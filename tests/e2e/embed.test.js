@@ -21,6 +21,7 @@ const COMMANDS = [
 	"setLights",
 	"setQuality",
 	"setKnobs",
+	"setSamples",
 	"editMaterial",
 	"screenshot",
 	"getStats",
@@ -201,10 +202,21 @@ describe("embed.html and its postMessage protocol", () => {
 		]);
 	});
 
+	it("sets the samples per pixel and the frame budget; the accumulation converges to them", async () => {
+		const reply = await send(page, "setSamples", { samples: 3, frameBudgetMs: 40 });
+		expect(reply.result).toEqual({ samples: 3, frameBudgetMs: 40 });
+		await frame.waitForFunction(() => window.spmmViewer.getStats().mode === "converged", { timeout: 60_000 });
+		const { result } = await send(page, "getStats");
+		expect(result).toMatchObject({ samples: 3, targetSamples: 3, frameBudgetMs: 40, renderScale: 1 });
+		expect((await send(page, "getScene")).result).toMatchObject({ samples: 3, frameBudgetMs: 40 });
+		const bad = await send(page, "setSamples", { samples: 5000 });
+		expect(bad).toMatchObject({ ok: false, error: { code: "bad-args" } });
+	});
+
 	it("takes a screenshot: PNG bytes of the asked size in an ArrayBuffer, not one colour", async () => {
 		const reply = await send(page, "screenshot", { width: 128, height: 96 });
 		expect(reply.ok).toBe(true);
-		expect(reply.result).toMatchObject({ mimeType: "image/png", width: 128, height: 96 });
+		expect(reply.result).toMatchObject({ mimeType: "image/png", width: 128, height: 96, samples: 3 });
 		expect(reply.result.bytes.arrayBuffer).toBeGreaterThan(100); // came as an ArrayBuffer
 		const { bytes, image } = decodePng(reply);
 		mkdirSync(OUTPUT, { recursive: true });
@@ -214,6 +226,19 @@ describe("embed.html and its postMessage protocol", () => {
 		expect(spread(image)).toBeGreaterThan(5);
 		// The frame keeps its own size.
 		expect((await send(page, "getScene")).result.canvas).toEqual({ width: 160, height: 120 });
+	});
+
+	it("takes a screenshot of the samples asked for: the same bytes twice, and not those of one sample", async () => {
+		const shots = [];
+		for (const samples of [4, 4, 1]) {
+			const reply = await send(page, "screenshot", { width: 96, height: 72, samples });
+			expect(reply.result).toMatchObject({ width: 96, height: 72, samples });
+			shots.push(decodePng(reply).bytes);
+		}
+		expect(shots[1].equals(shots[0])).toBe(true);
+		expect(shots[2].equals(shots[0])).toBe(false);
+		const bad = await send(page, "screenshot", { samples: 0 });
+		expect(bad).toMatchObject({ ok: false, error: { code: "bad-args" } });
 	});
 
 	it("reports stats", async () => {

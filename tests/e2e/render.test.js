@@ -19,9 +19,10 @@ import { afterAll, beforeAll, describe, expect, inject, it } from "vitest";
 import { sphereGlb } from "./sphereGlb.js";
 
 // npm run render (scripts/render.mjs, docs/render.md), run as a child process as a user runs it:
-// exit codes, messages on stderr, the PNG. 128 × 96: SwiftShader on two cores is slow.
+// exit codes, messages on stderr, the PNG. 128 × 96 and 2 samples per pixel (where samples are
+// not under test): SwiftShader on two cores is slow.
 const SCRIPT = resolve("scripts/render.mjs");
-const SIZE = ["--width", "128", "--height", "96"];
+const SIZE = ["--width", "128", "--height", "96", "--samples", "2"];
 
 /** Runs the command; `onStderr(text so far, child)` sees its standard error as it arrives. */
 function render(args, env = {}, onStderr = () => {}) {
@@ -130,6 +131,22 @@ describe("npm run render", () => {
 		expect(sha256(out)).toBe(firstBytes);
 	});
 
+	it("accumulates the scene's samples, or --samples over them: the converged mean, the same bytes twice", async () => {
+		const size = ["--width", "64", "--height", "48", ...sphereRoot()];
+		const withSamples = writeScene(join(folder, "scenes", "samples.json"), { samples: 3 });
+		const byScene = join(folder, "by-scene.png");
+		const result = await render([withSamples, byScene, ...size]);
+		expect(result.code, result.stderr).toBe(0);
+		expect(result.stderr).toMatch(/rendered on .*: loads .*, 3 sample\(s\) in /);
+		expect(result.stderr).toContain("(64×48, 3 sample(s), ");
+		const byOption = join(folder, "by-option.png");
+		expect((await render([sphereScene, byOption, ...size, "--samples", "3", "--quiet"])).code).toBe(0);
+		expect(sha256(byOption)).toBe(sha256(byScene)); // the same 3 samples, the same bytes
+		const one = join(folder, "one.png");
+		expect((await render([withSamples, one, ...size, "--samples", "1", "--quiet"])).code).toBe(0);
+		expect(sha256(one)).not.toBe(sha256(byScene)); // the option wins, and jitter changes edges
+	});
+
 	it("resolves a scene's relative URLs against its own folder, anywhere on disk", async () => {
 		// Its own copies, in a folder of its own: scene beside models/ and materials/.
 		const own = join(folder, "elsewhere");
@@ -201,6 +218,9 @@ describe("npm run render", () => {
 			[sphereScene],
 			[sphereScene, "x.png", "--width", "8"],
 			[sphereScene, "x.png", "--nope"],
+			[sphereScene, "x.png", "--samples", "0"],
+			[sphereScene, "x.png", "--samples", "4097"],
+			[sphereScene, "x.png", "--samples", "2.5"],
 		]) {
 			const result = await render(args);
 			expect(result.code, args.join(" ")).toBe(2);
@@ -208,8 +228,11 @@ describe("npm run render", () => {
 		}
 		const quality = await render([sphereScene, "x.png", "--quality", "ultra"]);
 		expect(quality.stderr).toContain("--quality ultra: not a preset; known: full, balanced, fast, lobes");
+		const samples = await render([sphereScene, "x.png", "--samples", "0"]);
+		expect(samples.stderr).toContain("--samples 0: an integer from 1 to 4096 is needed");
 		const help = await render(["--help"]);
 		expect(help.code).toBe(0);
+		expect(help.stdout).toContain("--samples N");
 		for (const code of [0, 2, 3, 4, 5, 6]) expect(help.stdout).toMatch(new RegExp(`^ {2}${code} {2}`, "m"));
 		const notHolding = await render([sphereScene, "x.png", "--root", join(folder, "models")]);
 		expect(notHolding.code).toBe(2);

@@ -1,7 +1,17 @@
 import numpy as np
+import pytest
 
-from spmm.core.evaluate import Knobs, evaluate_spmm, texel_index
-from spmm.core.packed_layout import measured_values
+from spmm.core.evaluate import (
+    EvaluationData,
+    Knobs,
+    evaluate_spmm,
+    nearest_texel,
+    spmm_light,
+    spmm_prepare_texel,
+    texel_index,
+)
+from spmm.core.packed_layout import measured_values, pack_material
+from spmm.errors import SPMMError
 from spmm.io.packed_reader import load_packed
 
 
@@ -43,3 +53,56 @@ def test_texture_coordinates_repeat_and_below_horizon_is_black(packed_dir):
     for wi, wo in ((down, up), (up, down), (horizon, up), (up, horizon)):
         assert np.all(evaluate_spmm(data, [[0.1, 0.1]], [wi], [wo]) == 0)
     assert np.all(evaluate_spmm(data, [[0.1, 0.1]], [up], [up]) > 0)
+
+
+# --- the prefiltered pyramid (issue 13): level-aware evaluation through spmm_prepare_texel ----
+
+
+@pytest.fixture(scope="module")
+def pyramid(tmp_path_factory, bonn):
+    """(EvaluationData of tests/support/pyramid_material.py as packed and read back, its models)."""
+    from pyramid_material import pyramid_models, write_pyramid_material
+
+    out = tmp_path_factory.mktemp("pyramid") / "pyramid"
+    write_pyramid_material(out)
+    data, _ = load_packed(out)
+    return data, pyramid_models(bonn, bonn)
+
+
+def test_a_level_of_the_atlas_evaluates_as_its_model_packed_alone(pyramid, bonn, rng):
+    data, models = pyramid
+    assert len(data.material.pyramid) == 4
+    n = 300
+    wi = bonn[rng.integers(0, 81, n)]
+    wo = bonn[rng.integers(0, 81, n)]
+    for level, model in zip(data.material.pyramid, models, strict=True):
+        alone = EvaluationData(
+            pack_material(model)[0], data.light_triangulation, data.view_triangulation
+        )
+        y, x = rng.integers(0, level.height, n), rng.integers(0, level.width, n)
+        atlas = np.stack([level.x + x, level.y + y, np.full(n, level.level)], axis=-1)
+        own = np.stack([x, y, np.zeros(n, np.int64)], axis=-1)
+        for knobs in (Knobs(), Knobs(residual="mean"), Knobs(lpca_components=1)):
+            got = spmm_light(data, spmm_prepare_texel(data, atlas, wo, knobs), wi, knobs)
+            want = spmm_light(alone, spmm_prepare_texel(alone, own, wo, knobs), wi, knobs)
+            assert np.array_equal(got, want), (level, knobs)
+            assert np.count_nonzero(want.sum(-1) > 1e-4) > n / 4  # not vacuous: most are lit
+
+
+def test_the_nearest_path_reads_level_0_of_the_atlas(pyramid, bonn):
+    data, _ = pyramid
+    uv = np.array([[0.01, 0.01], [0.99, 0.99], [-0.01, 1.0], [0.5, 0.25]])
+    texel = nearest_texel(data, uv)
+    assert texel.tolist() == [[0, 0, 0], [7, 7, 0], [7, 0, 0], [4, 2, 0]]
+    wi, wo = bonn[[5, 30, 44, 60]], bonn[[0, 12, 70, 3]]
+    assert np.array_equal(
+        evaluate_spmm(data, uv, wi, wo), spmm_light(data, spmm_prepare_texel(data, texel, wo), wi)
+    )
+
+
+def test_a_texel_of_a_level_the_material_lacks_is_refused(pyramid):
+    data, _ = pyramid
+    with pytest.raises(SPMMError, match=r"\(x, y, level\) with levels 0…3"):
+        spmm_prepare_texel(data, [[0, 0, 4]], [[0.0, 0.0, 1.0]])
+    with pytest.raises(SPMMError, match="texel: expected"):
+        spmm_prepare_texel(data, [[0, 0]], [[0.0, 0.0, 1.0]])

@@ -126,12 +126,23 @@ describe("SPMMLoader", () => {
 		],
 		[
 			"LPCA components the files lack",
-			(m) => (m.manifest.model.lpcaComponents = 5),
+			(m) => {
+				delete m.manifest.levels; // the one-level form: the model's K sets the residual layers
+				m.manifest.model.lpcaComponents = 5;
+			},
 			"residual.ktx2: 81×81 with 6 layers, expected 81×81 with 12",
 		],
 		[
+			"LPCA components the files lack, with levels",
+			(m) => (m.manifest.levels[0].lpcaComponents = 5),
+			"m/manifest.json: field levels/0/lpcaComponents: 5, the model's is 2",
+		],
+		[
 			"more lobes than packed",
-			(m) => (m.manifest.model.maxLobes = 4),
+			(m) => {
+				delete m.manifest.levels;
+				m.manifest.model.maxLobes = 4;
+			},
 			"lobes.ktx2: 6×6 with 3 layers, expected 6×6 with 4",
 		],
 		["a smaller lobe table", (m) => (m.manifest.model.lobeTableSize = 3), "lobes.ktx2: slot"],

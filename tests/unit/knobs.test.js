@@ -53,11 +53,15 @@ describe("knobs and edits", () => {
 			residual: ["none", "mean", "lpca"],
 			lpcaComponents: 4,
 			families: ["lambertian", "ward"],
+			filter: ["nearest", "stochastic"],
+			levels: 1,
 		});
 		const packed = manifest({ residual: "mean", lpcaComponents: 0, families: ["ward", "lambertian"] });
 		expect(knobLimits(packed)).toMatchObject({
 			residual: ["none", "mean"],
 			families: ["lambertian", "ward"],
+			filter: ["nearest", "stochastic"],
+			levels: 1,
 		});
 	});
 
@@ -67,23 +71,27 @@ describe("knobs and edits", () => {
 			residual: "lpca",
 			lpcaComponents: 0,
 		});
+		const filters = { filter: "stochastic", pyramid: false }; // the defaults; one level
 		expect(effectiveKnobs(manifest(), "full")).toEqual({
 			maxLobes: 3,
 			residual: "lpca",
 			lpcaComponents: 4,
 			families: ["lambertian", "ward"],
+			...filters,
 		});
 		expect(effectiveKnobs(manifest(), "balanced", { families: ["ward", "blinn_phong"] })).toEqual({
 			maxLobes: 3,
 			residual: "lpca",
 			lpcaComponents: 2,
 			families: ["ward"],
+			...filters,
 		});
 		expect(effectiveKnobs(manifest({ residual: "mean" }), "full", {}, { maxLobes: 1 })).toEqual({
 			maxLobes: 1,
 			residual: "mean",
 			lpcaComponents: 0,
 			families: ["lambertian", "ward"],
+			...filters,
 		});
 		expect(() => presetKnobs("ultra")).toThrow(
 			"unknown quality preset ultra; known: full, balanced, fast, lobes",
@@ -105,6 +113,63 @@ describe("knobs and edits", () => {
 		).toEqual({
 			tint: [1, 1, 1],
 			residualStrength: 0,
+		});
+	});
+
+	describe("the filter knobs (issue 13)", () => {
+		const levels = (n) =>
+			Array.from({ length: n }, (_, k) => ({
+				level: k,
+				x: k ? 32 : 0,
+				y: 0,
+				width: 32 >> k,
+				height: 32 >> k,
+				clusters: 1,
+				maxLobes: 1,
+				lpcaComponents: 0,
+				residualLayer: 0,
+			}));
+		const pyramid = (n) => ({ ...manifest(), levels: levels(n) });
+		const defines = (m, knobs) => {
+			const { SPMM_FILTER, SPMM_LEVELS } = spmmDefines(m, knobs).defines;
+			return { SPMM_FILTER, SPMM_LEVELS };
+		};
+
+		it("default to the stochastic filter over every level of the pyramid", () => {
+			expect(defines(pyramid(6))).toEqual({ SPMM_FILTER: 1, SPMM_LEVELS: 6 });
+			expect(spmmDefines(pyramid(6)).knobs).toMatchObject({ filter: "stochastic", pyramid: true });
+		});
+
+		it("compile one level with the nearest filter, without the pyramid, or without levels", () => {
+			expect(defines(pyramid(6), { filter: "nearest" })).toEqual({ SPMM_FILTER: 0, SPMM_LEVELS: 1 });
+			expect(defines(pyramid(6), { pyramid: false })).toEqual({ SPMM_FILTER: 1, SPMM_LEVELS: 1 });
+			expect(defines(manifest())).toEqual({ SPMM_FILTER: 1, SPMM_LEVELS: 1 });
+			expect(defines(pyramid(1))).toEqual({ SPMM_FILTER: 1, SPMM_LEVELS: 1 });
+			// Clamped to what is packed: no levels, no pyramid, whatever the knob says.
+			expect(spmmDefines(manifest(), { pyramid: true }).knobs.pyramid).toBe(false);
+			expect(spmmDefines(pyramid(6), { filter: "nearest" }).knobs).toMatchObject({
+				filter: "nearest",
+				pyramid: true,
+			});
+		});
+
+		it("keep their values under every preset, which leaves them alone", () => {
+			for (const preset of PRESET_NAMES) {
+				expect(effectiveKnobs(pyramid(3), preset, { filter: "nearest" }).filter, preset).toBe("nearest");
+				expect(defines(pyramid(3), presetKnobs(preset)), preset).toEqual({ SPMM_FILTER: 1, SPMM_LEVELS: 3 });
+			}
+		});
+
+		it("refuse an unknown filter and a pyramid that is not a boolean", () => {
+			expect(() => spmmDefines(manifest(), { filter: "bilinear" })).toThrow(
+				"filter bilinear: expected stochastic or nearest",
+			);
+			expect(() => spmmDefines(manifest(), { filter: "toString" })).toThrow("filter toString");
+			expect(() => spmmDefines(manifest(), { pyramid: 1 })).toThrow("pyramid 1: expected true or false");
+		});
+
+		it("are limited by the material's levels", () => {
+			expect(knobLimits(pyramid(5))).toMatchObject({ filter: ["nearest", "stochastic"], levels: 5 });
 		});
 	});
 });

@@ -28,8 +28,8 @@ const NOT_TWINNED = {
 	log1p: "stands in for numpy.log1p, which GLSL ES 3.00 lacks (shaders/float32_math.glsl)",
 	sin_cos:
 		"stands in for numpy.sin and numpy.cos, which GLSL ES 3.00 promises only to 2^-11 (shaders/float32_math.glsl)",
-	spmm_prepare_texel:
-		"spmm_prepare under another name where SPMM_UNOPTIMISED & 4 (benchmarks only) recomputes it per light; its twin is spmm.core.evaluate.spmm_prepare",
+	spmm_fetch_texel:
+		"spmm_prepare_texel under another name where SPMM_UNOPTIMISED & 4 (benchmarks only) recomputes it per light; its twin is spmm.core.evaluate.spmm_prepare_texel",
 };
 
 const TWIN = /Twin of spmm\.core\.(\w+)\.(\w+)/g;
@@ -183,6 +183,11 @@ describe("numpy twins of the GLSL functions", () => {
 				"lobe_frame", // mat3
 				"inside_triangle", // bool
 				"spmm_prepare", // a struct
+				"spmm_prepare_texel",
+				"select_texel", // ivec3
+				"spmm_random",
+				"pcg4d", // uvec4
+				"is_nan", // bvec2
 				"direction_weights", // a struct
 				"find_triangle", // int, with an out parameter
 				"spmm_light",

@@ -13,7 +13,7 @@ import { join } from "node:path";
 import { afterAll, beforeAll, describe, expect, it } from "vitest";
 import { confinePath, decodeFully, lexicalTarget } from "../../scripts/render/confinePath.js";
 import { EXIT } from "../../scripts/render/exitCodes.js";
-import { CANVAS, parseRenderArgs, usage } from "../../scripts/render/renderArgs.js";
+import { CANVAS, parseRenderArgs, SAMPLING, usage } from "../../scripts/render/renderArgs.js";
 import { renderRoot } from "../../scripts/render/renderScene.js";
 import { requestVerdict } from "../../scripts/render/requestVerdict.js";
 import { sceneAssets } from "../../scripts/render/sceneAssets.js";
@@ -56,6 +56,8 @@ describe("parseRenderArgs", () => {
 		expect(options.height).toBeUndefined(); // the scene's canvas, else 600
 		expect(options.root).toBeUndefined(); // the scene's folder
 		expect(options.timeoutMs).toBe(120_000);
+		expect(options.samples).toBeUndefined(); // the scene's samples, else 64
+		expect(parseRenderArgs(["s.json", "o.png", "--samples", "16"]).samples).toBe(16);
 		expect(parseRenderArgs(["s.json", "o.png", "--root", ".."]).root).toBe("..");
 	});
 
@@ -66,10 +68,22 @@ describe("parseRenderArgs", () => {
 		expect(parseRenderArgs(["s", "o", "--height", String(maxSize)]).height).toBe(maxSize);
 		expect(codeOf(() => parseRenderArgs(["s", "o", "--width", String(maxSize + 1)])).code).toBe(EXIT.usage);
 		expect(usage()).toContain(`${minSize}-${maxSize}`);
+		expect(SAMPLING).toEqual(constants.sampling);
+		expect(parseRenderArgs(["s", "o", "--samples", String(SAMPLING.maxSamples)]).samples).toBe(4096);
+		expect(usage()).toContain(`1-${SAMPLING.maxSamples} (default: the scene's samples, else 64)`);
 	});
 
 	it("documents every option and exit code in --help", () => {
-		for (const option of ["--root", "--width", "--height", "--quality", "--dist", "--timeout", "--quiet"])
+		for (const option of [
+			"--root",
+			"--width",
+			"--height",
+			"--quality",
+			"--samples",
+			"--dist",
+			"--timeout",
+			"--quiet",
+		])
 			expect(usage()).toContain(option);
 		for (const code of [0, 1, 2, 3, 4, 5, 6]) expect(usage()).toMatch(new RegExp(`^ {2}${code} {2}`, "m"));
 		expect(usage()).toMatch(/129, 130, 143 {2}interrupted by SIGHUP, SIGINT, SIGTERM/);
@@ -82,6 +96,9 @@ describe("parseRenderArgs", () => {
 		[["s.json", "o.png", "--height", "12.5"], "--height 12.5: an integer"],
 		[["s.json", "o.png", "--quality", "ultra"], "known: full, balanced, fast, lobes"],
 		[["s.json", "o.png", "--timeout", "0"], "--timeout 0: a positive number"],
+		[["s.json", "o.png", "--samples", "0"], "--samples 0: an integer from 1 to 4096"],
+		[["s.json", "o.png", "--samples", "4097"], "--samples 4097: an integer from 1 to 4096"],
+		[["s.json", "o.png", "--samples", "1e3"], "--samples 1e3: an integer"],
 		[["s.json", "o.png", "--root="], "--root: a folder is needed"],
 		[["s.json", "o.png", "--fast"], "Unknown option '--fast'"],
 	])("exits 2 on %j", (argv, message) => {

@@ -16,8 +16,9 @@ const VALID = {
 	setLights: { lights: [{ direction: [0, 1, 0], color: [1, 1, 1], intensity: 3 }] },
 	setQuality: { quality: "fast" },
 	setKnobs: { material: "denim", maxLobes: 3, families: ["lambertian"] },
+	setSamples: { samples: 16, frameBudgetMs: 50 },
 	editMaterial: { id: "denim", roughnessScale: 1.5, families: ["lambertian"] },
-	screenshot: { width: 256, height: 128 },
+	screenshot: { width: 256, height: 128, samples: 4 },
 	getStats: {},
 	getScene: {},
 };
@@ -40,6 +41,15 @@ describe("validateArgs", () => {
 		);
 		expect(validateArgs("setLights", { lights: [] })).toEqual({ lights: [] });
 		expect(validateArgs("setKnobs", { lpcaComponents: 2 })).toEqual({ lpcaComponents: 2 });
+		// The knobs of issue 13: on their own, they are knobs enough.
+		expect(validateArgs("setKnobs", { filter: "nearest" })).toEqual({ filter: "nearest" });
+		expect(validateArgs("setKnobs", { material: "d", pyramid: false })).toEqual({
+			material: "d",
+			pyramid: false,
+		});
+		expect(validateArgs("setSamples", { samples: 1 })).toEqual({ samples: 1 });
+		expect(validateArgs("setSamples", { frameBudgetMs: 16.7 })).toEqual({ frameBudgetMs: 16.7 });
+		expect(validateArgs("screenshot", { samples: 4096 })).toEqual({ samples: 4096 });
 		const knobs = { maxLobes: 2, residual: "lpca", lpcaComponents: 1, families: ["ward"] };
 		expect(validateArgs("loadMaterial", { id: "d", url: "m.json", knobs }).knobs).toEqual(knobs);
 	});
@@ -145,6 +155,16 @@ describe("validateArgs", () => {
 			["screenshot", { width: 100000 }, "field width"],
 			["screenshot", { width: 128.5 }, "field width"],
 			["screenshot", { format: "jpeg" }, "unknown field format"],
+			["screenshot", { samples: 0 }, "field samples"],
+			["screenshot", { samples: 4097 }, "field samples"],
+			["screenshot", { samples: 2.5 }, "field samples"],
+			["setSamples", {}, "give at least one setting: samples, frameBudgetMs"],
+			["setSamples", { samples: 0 }, "field samples"],
+			["setSamples", { frameBudgetMs: 0.5 }, "field frameBudgetMs"],
+			["setSamples", { frameBudgetMs: 2000 }, "field frameBudgetMs"],
+			["setSamples", { samples: 4, quality: "fast" }, "unknown field quality"],
+			["setKnobs", { filter: "bilinear" }, "field filter"],
+			["setKnobs", { pyramid: "yes" }, "field pyramid"],
 			["getStats", { verbose: true }, "unknown field verbose"],
 			["getScene", [], "args must be an object"],
 			["setCamera", null, "args must be an object"],

@@ -11,6 +11,8 @@ function fakeViewer() {
 		calls,
 		width: 160,
 		height: 120,
+		samples: 64,
+		frameBudgetMs: 33,
 		quality: "full",
 		knobs: {},
 		models: new Map(),
@@ -65,6 +67,14 @@ function fakeViewer() {
 		setKnobs(knobs) {
 			calls.push(["setKnobs", knobs]);
 			Object.assign(this.knobs, knobs);
+		},
+		setSamples(n) {
+			calls.push(["setSamples", n]);
+			this.samples = n;
+		},
+		setFrameBudget(ms) {
+			calls.push(["setFrameBudget", ms]);
+			this.frameBudgetMs = ms;
 		},
 		setMaterialKnobs(id, knobs) {
 			calls.push(["setMaterialKnobs", id, knobs]);
@@ -174,10 +184,26 @@ describe("createViewerApi", () => {
 		const viewer = fakeViewer();
 		const api = createViewerApi(viewer, { baseUrl: BASE });
 		const shot = await api.screenshot({ width: 64 });
-		expect(shot).toMatchObject({ mimeType: "image/png", width: 64, height: 120 });
+		expect(shot).toMatchObject({ mimeType: "image/png", width: 64, height: 120, samples: 64 });
 		expect(shot.bytes).toBeInstanceOf(ArrayBuffer);
 		expect(shot.bytes.byteLength).toBe(8);
-		expect(viewer.calls).toEqual([["screenshot", { width: 64, height: 120 }]]);
+		expect(await api.screenshot({ samples: 3 })).toMatchObject({ width: 160, samples: 3 });
+		expect(viewer.calls).toEqual([
+			["screenshot", { width: 64, height: 120, samples: 64 }],
+			["screenshot", { width: 160, height: 120, samples: 3 }],
+		]);
+	});
+
+	it("sets the samples and the frame budget, and answers with both", async () => {
+		const viewer = fakeViewer();
+		const api = createViewerApi(viewer, { baseUrl: BASE });
+		expect(await api.setSamples({ samples: 8 })).toEqual({ samples: 8, frameBudgetMs: 33 });
+		expect(await api.setSamples({ frameBudgetMs: 50 })).toEqual({ samples: 8, frameBudgetMs: 50 });
+		await expect(api.setSamples({})).rejects.toMatchObject({ code: "bad-args" });
+		expect(viewer.calls).toEqual([
+			["setSamples", 8],
+			["setFrameBudget", 50],
+		]);
 	});
 
 	it("rejects bad args with bad-args before the viewer sees them", async () => {

@@ -45,3 +45,4 @@ CANVAS_MAX_SIZE = CONSTANTS["canvas"]["maxSize"]
 # its stored size once it decodes to more than floorBytes (small tables may be all zeros).
 MAX_EXPANSION = CONSTANTS["expansion"]["maxRatio"]
 EXPANSION_FLOOR = CONSTANTS["expansion"]["floorBytes"]
+MAX_LEVELS = CONSTANTS["maxLevels"]  # levels of the prefiltered pyramid at most (issue 13)

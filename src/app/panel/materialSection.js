@@ -1,4 +1,5 @@
 import { editFields } from "./editFields.js";
+import { filterFields } from "./filterFields.js";
 import { knobFields } from "./knobFields.js";
 import { el, row, section, select } from "./panelElements.js";
 
@@ -15,6 +16,7 @@ export function materialSection(viewer, { guard }) {
 		const build = () => {
 			fields.replaceChildren(
 				knobFields(viewer, current, { guard, onChange: build }),
+				...filterFields(viewer, current, { guard, onChange: build }),
 				editFields(viewer, current),
 			);
 		};

@@ -25,16 +25,16 @@ export function renderProbes(renderer, asset, probes, knobs = {}) {
 		inputs.set([p.uv[0], p.uv[1], 0, 0, ...p.wi, 0, ...p.wo, 0], i * 12);
 	});
 	const inputTexture = floatTexture(inputs, 3 * width, height);
+	const defines = spmmDefines(asset.manifest, knobs).defines;
 	const material = new ShaderMaterial({
 		glslVersion: GLSL3,
 		vertexShader: probeShaderSource("probe.vert.glsl"),
 		fragmentShader: probeShaderSource("probe.frag.glsl"),
-		defines: {
-			...spmmDefines(asset.manifest, knobs).defines,
-			...directionDefines([asset.light, asset.view]),
-			PROBE_COLUMNS: width,
+		defines: { ...defines, ...directionDefines([asset.light, asset.view]), PROBE_COLUMNS: width },
+		uniforms: {
+			...spmmUniforms(asset, { levels: defines.SPMM_LEVELS }),
+			probeInputs: { value: inputTexture },
 		},
-		uniforms: { ...spmmUniforms(asset), probeInputs: { value: inputTexture } },
 	});
 	if (knobs.tint) material.uniforms.spmmTint.value.setRGB(...knobs.tint);
 	if (knobs.roughnessScale !== undefined) material.uniforms.spmmRoughnessScale.value = knobs.roughnessScale;

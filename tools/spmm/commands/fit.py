@@ -1,5 +1,6 @@
 """`spmm fit INPUT MODEL`: fit an SPMM and write it with its fit report."""
 
+import sys
 from pathlib import Path
 
 from spmm.errors import SPMMError
@@ -15,7 +16,10 @@ def add_parser(sub):
         "selection on representative texels, continuous refinement, NNLS for every texel, a "
         "mean residual and LPCA per cluster. Writes MODEL (full precision) and a report "
         "folder (MODEL without .npz + .report/: report.json and PNG plots) with RMSE and PSNR "
-        "at measured and held-out directions for each quality level.",
+        "at measured and held-out directions for each quality level. By default also the "
+        "prefiltered pyramid (issue 13, docs/fit.md): level k is the BTF box-filtered 2^k × 2^k "
+        "in space, fitted with clusters C >> 2k, at most M − k lobes and K >> k LPCA "
+        "components, each reported against its own filtered BTF.",
     )
     p.add_argument("input", help="BTF: .npz, .btf, .zip or a folder of images")
     p.add_argument("out", help="output model .npz (full precision)")
@@ -38,6 +42,12 @@ def add_parser(sub):
         type=float,
         default=0.1,
         help="fraction of light and view directions held out for the report (0.1)",
+    )
+    p.add_argument(
+        "--levels",
+        type=int,
+        help="pyramid levels to fit, level 0 included (default: all that the size allows, "
+        "while width and height stay divisible by 2^(levels − 1); 1: no pyramid)",
     )
     p.add_argument("--no-refine", action="store_true", help="skip the continuous refinement")
     p.add_argument("--report", help="report folder (default: next to OUT)")
@@ -68,15 +78,16 @@ def run(args):
     folder = _report_folder(args)
     check_outputs([args.out, folder], inputs=[args.input], force=args.force)
     btf = read_btf(args.input, progress=not args.quiet)
-    from spmm.core.fit_report import fit_report
-    from spmm.core.fit_spmm import FitOptions, fit_spmm
+    from spmm.core.fit_spmm import FitOptions
+    from spmm.core.pyramid import check_levels, fit_pyramid, pyramid_report
     from spmm.io.archives import save_spmm_model
     from spmm.io.atomic import atomic_outputs
-    from spmm.io.report_files import summary_lines, write_report
+    from spmm.io.report_files import level_line, summary_lines, write_report
 
     families = tuple(f.strip() for f in args.families.split(",") if f.strip())
     if args.clusters < 1:
         raise SPMMError(f"--clusters: {args.clusters} must be at least 1")
+    check_levels(args.levels, btf.size)  # before any work
     options = FitOptions(
         clusters=args.clusters,
         max_lobes=args.max_lobes,
@@ -88,11 +99,19 @@ def run(args):
         refine=not args.no_refine,
         progress=not args.quiet,
     )
-    model, context = fit_spmm(btf, options)
-    report, texel_error, pair_error = fit_report(btf, model, context, options)
+
+    def on_level(fitted):
+        if not args.quiet:  # a line a level, beside the fitter's progress bars (stderr)
+            print(level_line(pyramid_report([fitted])[0]), file=sys.stderr, flush=True)
+
+    fitted = fit_pyramid(btf, options, args.levels, on_level=on_level)
+    report, texel_error, pair_error = fitted[0].report
+    report["pyramid"] = pyramid_report(fitted)
+    report["timings_s"]["pyramid_total"] = sum(f.seconds for f in fitted)
     report["source"] = btf.meta
     with atomic_outputs():  # the model and its report appear together or not at all
-        save_spmm_model(args.out, model, report)
+        save_spmm_model(args.out, fitted[0].model, report, [f.model for f in fitted[1:]])
         write_report(folder, report, texel_error, pair_error)
-    print(f"wrote {args.out} and {folder}/ in {options.timings['total']:.1f} s")
+    seconds = report["timings_s"]["pyramid_total"]
+    print(f"wrote {args.out} and {folder}/ in {seconds:.1f} s ({len(fitted)} pyramid levels)")
     print("\n".join(summary_lines(report)))

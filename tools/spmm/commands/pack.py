@@ -15,7 +15,9 @@ def add_parser(sub):
         description="Pack a model from `spmm fit` into the viewer's files (docs/format.md): "
         "texel, lobe, lobe-table, residual and LPCA textures in half precision (indices in 2 "
         "bytes, cluster ids in 1), the direction sets with their triangle lookup, a preview "
-        "and a manifest. The folder is written atomically. Quality tiers: full (all lobes, "
+        "and a manifest. The folder is written atomically. A model with a prefiltered pyramid "
+        "(`spmm fit --levels`) packs every level into the texel, lobe and LPCA atlases "
+        "(docs/format.md); the tier applies to every level. Quality tiers: full (all lobes, "
         "mean residual, all LPCA components), high (LPCA ≤ 2), medium (mean residual only), "
         "low (≤ 2 lobes per texel, no residual).",
     )
@@ -94,13 +96,14 @@ def _check_report(report, where, path="report"):
 
 
 def run(args):
-    from spmm.io.archives import load_spmm_model
+    from spmm.io.archives import load_spmm_levels
     from spmm.io.output_policy import check_outputs
     from spmm.io.packed_writer import pack
 
     _check_sizes(args)
     check_outputs([args.out], inputs=[args.model], force=args.force)
-    model, report = load_spmm_model(args.model)
+    models, report = load_spmm_levels(args.model)
+    model = models[0]
     _check_report(report, args.model)
     h, w = model.size
     size_mm = args.size_mm or (w * args.mm_per_texel, h * args.mm_per_texel)
@@ -115,6 +118,7 @@ def run(args):
         container=args.container,
         zstd=args.zstd,
         clamp_half=args.clamp_half,
+        levels=models[1:],
     )
     total = sum(f["bytes"] for f in manifest["files"] if f["path"] != "preview.png")
     error = manifest["fit"]["packError"]
@@ -123,5 +127,14 @@ def run(args):
         f"wrote {args.out}/: {args.quality} tier, {len(manifest['files'])} files, {total} bytes "
         f"fetched by the viewer; against the full model {psnr} (RMSE {error['rmse']:.2e})"
     )
+    for level in manifest["levels"][1:]:
+        psnr = level.get("psnrDb")
+        shown = "exact" if psnr is None else f"{psnr:.1f} dB"
+        shown = shown if "psnrDb" in level else "no fit figures"
+        print(
+            f"  level {level['level']}: {level['width']}×{level['height']} at "
+            f"({level['x']}, {level['y']}), {level['clusters']} clusters, ≤ {level['maxLobes']} "
+            f"lobes, {level['lpcaComponents']} LPCA, {shown} against its filtered BTF"
+        )
     for line in manifest["fit"]["half"]["details"]:
         print(f"  half precision: {line}")

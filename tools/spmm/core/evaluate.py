@@ -1,12 +1,14 @@
 """Reference evaluator of a packed material: the numpy twin of shaders/evaluate_spmm.glsl.
 
-It mirrors the shader step by step on the packed (half-precision) values: nearest texel fetch,
-the texel's lobes (strongest first, at most the knobs' max_lobes) in their rotated frames, the
+It mirrors the shader step by step on the packed (half-precision) values: a texel fetch (any
+level of the prefiltered pyramid: the texels, lobes and lpca arrays are atlases, issue 13), the
+texel's lobes (strongest first, at most the knobs' max_lobes) in their rotated frames, the
 triangle lookup and nine weights per (light, view) pair (Silva et al. 2012, section 3.1), the
 cluster's mean residual plus the texel's LPCA terms, then the clamp at zero and the zero below
-either horizon. As in the shader, spmm_prepare does what does not depend on the light and
-spmm_light adds one light. The GPU probes compare with this, so a test can tell a shader error
-from a quantisation or a fitting error.
+either horizon. As in the shader, spmm_prepare_texel does what does not depend on the light
+(spmm_prepare: of the level-0 texel under uv, the nearest filter) and spmm_light adds one
+light. The GPU probes compare with this, so a test can tell a shader error from a quantisation
+or a fitting error.
 """
 
 from dataclasses import dataclass
@@ -49,25 +51,35 @@ class EvaluationData:
 
 @dataclass(frozen=True)
 class Fragment:
-    """What spmm_prepare computes once per fragment, whatever the light (the shader's
-    SPMMFragment): the texel (y, x), its cluster, the view direction wo, and wo's direction ids
-    and weights in the view set (None when no residual is used)."""
+    """What spmm_prepare_texel computes once per fragment, whatever the light (the shader's
+    SPMMFragment): the atlas texel (y, x) and its level, its (level-local) cluster, the view
+    direction wo, and wo's direction ids and weights in the view set (None when no residual is
+    used)."""
 
     y: np.ndarray
     x: np.ndarray
     cluster: np.ndarray
     wo: np.ndarray
     view: tuple | None
+    level: np.ndarray | int = 0
 
 
 def texel_index(uv, size):
     """Nearest texel (row, column) of texture coordinates uv (…, 2) that repeat: u → x, v → y."""
     uv = np.asarray(uv, dtype=np.float64)
     height, width = size
-    f = uv - np.floor(uv)
-    x = np.minimum((f[..., 0] * width).astype(np.int64), width - 1)
-    y = np.minimum((f[..., 1] * height).astype(np.int64), height - 1)
+    f = np.nan_to_num(uv - np.floor(uv), nan=0.0)
+    x = np.clip((f[..., 0] * width).astype(np.int64), 0, width - 1)
+    y = np.clip((f[..., 1] * height).astype(np.int64), 0, height - 1)
     return y, x
+
+
+def nearest_texel(data, uv):
+    """(atlas x, atlas y, level 0) int64 (…, 3): the level-0 texel under texture coordinates uv
+    (…, 2), which repeat (the nearest filter)."""
+    level0 = data.material.pyramid[0]
+    y, x = texel_index(uv, (level0.height, level0.width))
+    return np.stack([level0.x + x, level0.y + y, np.zeros_like(x)], axis=-1)
 
 
 def evaluate_lobe_local(family, params, wi, wo):
@@ -154,16 +166,25 @@ def residual_packed(data, fragment, light, knobs=Knobs()):
         k = min(knobs.lpca_components, material.lpca_components)
     ids_l, w_l = light
     ids_v, w_v = fragment.view
-    cluster = fragment.cluster
+    # The fragment's level: its clusters' layers start at its residual layer, 1 + K_l apart, and
+    # its LPCA terms stop at K_l (docs/format.md, manifest field levels).
+    levels = material.pyramid
+    level = np.broadcast_to(np.asarray(fragment.level, np.int64), np.shape(fragment.cluster))
+    first = np.array([lv.residual_layer for lv in levels], np.int64)[level]
+    k_level = np.array([lv.lpca_components for lv in levels], np.int64)[level]
+    base = first + fragment.cluster * (1 + k_level)
+    used = np.minimum(k, k_level)
     coeff = material.lpca_coefficients()[fragment.y, fragment.x]
     table = material.residual.astype(np.float64)
     for a in range(3):
         for b in range(3):
             weight = (w_l[..., a] * w_v[..., b])[..., None]
-            sample = table[material.residual_layer(cluster), ids_l[..., a], ids_v[..., b]]
+            sample = table[base, ids_l[..., a], ids_v[..., b]]
             for c in range(k):
-                layer = material.residual_layer(cluster, c + 1)
-                sample = sample + coeff[..., c, None] * table[layer, ids_l[..., a], ids_v[..., b]]
+                term = used > c
+                layer = np.where(term, base + 1 + c, base)  # a layer that exists; masked below
+                value = coeff[..., c, None] * table[layer, ids_l[..., a], ids_v[..., b]]
+                sample = sample + np.where(term[..., None], value, 0.0)
             out += weight * sample
     return out
 
@@ -173,17 +194,31 @@ def _check_knobs(knobs):
         raise SPMMError(f"residual mode {knobs.residual!r}: expected none, mean or lpca")
 
 
-def spmm_prepare(data, uv, wo, knobs=Knobs()):
-    """The Fragment of texture coordinates uv (…, 2) seen from unit directions wo (…, 3), material
-    frame: what does not depend on the light (Silva et al. 2012, section 3.1)."""
+def spmm_prepare_texel(data, texel, wo, knobs=Knobs()):
+    """The Fragment of atlas texels texel (…, 3) = (x, y, level) (select_texel, nearest_texel)
+    seen from unit directions wo (…, 3), material frame: what does not depend on the light
+    (Silva et al. 2012, section 3.1)."""
     _check_knobs(knobs)
     wo = np.asarray(wo, dtype=np.float64)
-    y, x = texel_index(uv, data.material.size)
+    texel = np.asarray(texel, np.int64)
+    levels = len(data.material.pyramid)
+    bad = texel.shape[-1:] != (3,)
+    if not bad and texel.size:
+        bad = texel[..., 2].min() < 0 or texel[..., 2].max() >= levels
+    if bad:
+        raise SPMMError(f"texel: expected (…, 3) (x, y, level) with levels 0…{levels - 1}")
+    x, y, level = texel[..., 0], texel[..., 1], texel[..., 2]
     cluster = data.material.texels[y, x, 0].astype(np.int64)
     view = None
     if knobs.residual != "none" and data.material.residual is not None:
         view = direction_weights(wo, data.view_triangulation)
-    return Fragment(y=y, x=x, cluster=cluster, wo=wo, view=view)
+    return Fragment(y=y, x=x, cluster=cluster, wo=wo, view=view, level=level)
+
+
+def spmm_prepare(data, uv, wo, knobs=Knobs()):
+    """The Fragment of texture coordinates uv (…, 2) seen from unit directions wo (…, 3), material
+    frame, with the nearest filter: spmm_prepare_texel(nearest_texel(uv), wo)."""
+    return spmm_prepare_texel(data, nearest_texel(data, uv), wo, knobs)
 
 
 def spmm_light(data, fragment, wi, knobs=Knobs()):

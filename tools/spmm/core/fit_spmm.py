@@ -249,8 +249,11 @@ class _Stages:
         self.name, self.start = name, now
 
 
-def fit_spmm(btf, options=None):
-    """(SPMMModel, fit context) for a BTF; the context feeds spmm.core.fit_report."""
+def fit_spmm(btf, options=None, dictionary=None):
+    """(SPMMModel, fit context) for a BTF; the context feeds spmm.core.fit_report. Its
+    "dictionary" entry may be passed back as `dictionary` to a fit with the same directions,
+    families, seed and held-out split (the levels of a pyramid, spmm.core.pyramid): the candidate
+    atoms and their design matrix are then reused, not rebuilt (about 2 s a fit)."""
     options = options or FitOptions()
     validate_btf(btf, options)
     start = time.perf_counter()
@@ -269,8 +272,18 @@ def fit_spmm(btf, options=None):
     clusters = int(labels.max()) + 1
 
     stage("dictionary")
-    atoms = candidate_atoms(families=options.families, seed=options.seed)
-    design = atom_matrix(atoms, btf.light_dirs, btf.view_dirs, pairs=fit_pairs)
+    key = (
+        tuple(options.families),
+        options.seed,
+        np.asarray(btf.light_dirs, np.float64).tobytes(),
+        np.asarray(btf.view_dirs, np.float64).tobytes(),
+        fit_pairs.tobytes(),
+    )
+    if dictionary is not None and dictionary[0] == key:
+        _, atoms, design = dictionary
+    else:
+        atoms = candidate_atoms(families=options.families, seed=options.seed)
+        design = atom_matrix(atoms, btf.light_dirs, btf.view_dirs, pairs=fit_pairs)
 
     stage("lobes")
     wi = btf.light_dirs[fit_pairs // n_v]
@@ -323,6 +336,7 @@ def fit_spmm(btf, options=None):
         "hold_view": hold_v,
         "fit_pairs": fit_pairs,
         "representatives": {int(c): r.tolist() for c, r in reps.items()},
+        "dictionary": (key, atoms, design),
     }
     return model, context
 

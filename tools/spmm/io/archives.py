@@ -159,23 +159,47 @@ SPMM_MODEL_FIELDS = (
 MODEL_VERSION = 2
 
 
-def save_spmm_model(path, model, report):
-    """Full-precision SPMM archive (format spmm-model, version MODEL_VERSION)."""
+def _level_field(level, name):
+    """Archive field of a pyramid level's array: level 0 keeps the plain names (archives from
+    before the pyramid are one level), level k ≥ 1 has them prefixed "level{k}_"."""
+    return name if level == 0 else f"level{level}_{name}"
+
+
+def save_spmm_model(path, model, report, levels=()):
+    """Full-precision SPMM archive (format spmm-model, version MODEL_VERSION): the model
+    (level 0) and the coarser levels of its prefiltered pyramid (spmm.core.pyramid), if any,
+    with field pyramid_levels giving their count."""
     from spmm.core.spmm_model import FAMILY_NAMES
 
-    arrays = {name: getattr(model, name) for name in SPMM_MODEL_FIELDS}
+    models = [model, *levels]
+    arrays = {
+        _level_field(k, name): getattr(m, name)
+        for k, m in enumerate(models)
+        for name in SPMM_MODEL_FIELDS
+    }
     _save(
         path,
         format=np.array(SPMM_MODEL_FORMAT),
         version=np.array(MODEL_VERSION),
         families=np.array(FAMILY_NAMES),
         report=np.array(json.dumps(report)),
+        pyramid_levels=np.array(len(models)),
         **arrays,
     )
 
 
 def load_spmm_model(path):
-    """(SPMMModel, report dict); every field checked (spmm.core.model_checks)."""
+    """(SPMMModel of level 0, report dict); every field checked (spmm.core.model_checks)."""
+    models, report = load_spmm_levels(path, levels=1)
+    return models[0], report
+
+
+def load_spmm_levels(path, levels=None):
+    """([SPMMModel per pyramid level, level 0 first], report dict); an archive without field
+    pyramid_levels is one level. levels: read only the first this many. Every level's fields
+    are checked (spmm.core.model_checks) and must share level 0's directions; level k must be
+    level 0's size halved k times."""
+    from spmm.constants import MAX_LEVELS
     from spmm.core.model_checks import validate_model_fields
     from spmm.core.spmm_model import FAMILY_NAMES, SPMMModel
 
@@ -186,14 +210,37 @@ def load_spmm_model(path):
             f"{path}: field version is {version.tolist()!r}; this tool reads model version "
             f"{MODEL_VERSION} (fit the BTF again with spmm fit)"
         )
-    missing = [k for k in SPMM_MODEL_FIELDS if k not in a]
-    if missing:
-        raise SPMMError(f"{path}: fields missing: {', '.join(missing)}")
+    count = a.get("pyramid_levels", np.array(1))
+    if count.ndim != 0 or count.dtype.kind not in "iu" or not 1 <= int(count) <= MAX_LEVELS:
+        raise SPMMError(
+            f"{path}: field pyramid_levels is {count.tolist()!r}; expected an integer in "
+            f"1…{MAX_LEVELS}"
+        )
+    count = int(count) if levels is None else min(int(count), levels)
     families = _field(a, path, "families")
     if families.dtype.kind != "U" or tuple(str(f) for f in families.ravel()) != FAMILY_NAMES:
         raise SPMMError(
             f"{path}: field families lists {families.tolist()}, not {list(FAMILY_NAMES)}"
         )
-    fields = validate_model_fields({k: a[k] for k in SPMM_MODEL_FIELDS}, path)
+    models = []
+    for k in range(count):
+        names = {name: _level_field(k, name) for name in SPMM_MODEL_FIELDS}
+        missing = [n for n in names.values() if n not in a]
+        if missing:
+            raise SPMMError(f"{path}: fields missing: {', '.join(missing)}")
+        where = str(path) if k == 0 else f"{path} (pyramid level {k})"
+        fields = validate_model_fields({name: a[f] for name, f in names.items()}, where)
+        model = SPMMModel(**fields)
+        if k:
+            h, w = models[0].size
+            if model.size != (h >> k, w >> k) or (h >> k) << k != h or (w >> k) << k != w:
+                raise SPMMError(
+                    f"{path}: field {names['cluster']} is {model.size[1]}×{model.size[0]} "
+                    f"texels; level {k} of a {w}×{h} model is {w >> k}×{h >> k}"
+                )
+            for name in ("light_dirs", "view_dirs"):
+                if not np.array_equal(getattr(model, name), getattr(models[0], name)):
+                    raise SPMMError(f"{path}: field {names[name]} differs from level 0's {name}")
+        models.append(model)
     report = _json_field(a, path, "report")
-    return SPMMModel(**fields), report
+    return models, report

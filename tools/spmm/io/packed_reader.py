@@ -8,7 +8,8 @@ import numpy as np
 
 from spmm.constants import MANIFEST_VERSION
 from spmm.core.evaluate import EvaluationData
-from spmm.core.packed_layout import LOBES_PER_ROW, TABLE_WIDTH, PackedMaterial
+from spmm.core.packed_layout import LOBES_PER_ROW, TABLE_WIDTH, PackedLevel, PackedMaterial
+from spmm.core.pyramid import atlas_rects
 from spmm.core.spmm_model import FAMILY_NAMES
 from spmm.errors import SPMMError
 from spmm.io.directions_file import parse_directions
@@ -102,13 +103,20 @@ def load_packed(folder):
         if not ok:
             raise SPMMError(f"{where.get(role, folder)}: {what}")
 
-    need(tex["texels"].shape == (t["height"], t["width"], 2), "texels", "size differs from texels")
-    need(tex["texels"][..., 0].max() < c, "texels", f"cluster ids beyond {c - 1}")
-    need(tex["texels"][..., 1].max() <= model["maxLobes"], "texels", "lobe counts above maxLobes")
+    levels = _levels(folder / "manifest.json", manifest)
+    atlas_h, atlas_w = tex["texels"].shape[:2]
+    _, expected_atlas = atlas_rects(t["width"], t["height"], len(levels))
     need(
-        tex["lobes"].shape == (model["maxLobes"], t["height"], t["width"], 4),
+        (atlas_w, atlas_h) == expected_atlas and tex["texels"].shape[2] == 2,
+        "texels",
+        f"a {atlas_w}×{atlas_h} atlas; {len(levels)} level(s) of {t['width']}×{t['height']} "
+        f"texels need {expected_atlas[0]}×{expected_atlas[1]} (manifest textures.texels)",
+    )
+    _check_level_texels(folder / "manifest.json", where["texels"], tex["texels"], levels, model)
+    need(
+        tex["lobes"].shape == (model["maxLobes"], atlas_h, atlas_w, 4),
         "lobes",
-        "expected maxLobes layers of the texel size, RGBA",
+        "expected maxLobes layers of the texels atlas's size, RGBA",
     )
     need(tex["lobes"][..., 3].max() < j, "lobes", f"lobe indices beyond the table's {j}")
     rows = max(1, -(-j // LOBES_PER_ROW))
@@ -124,18 +132,28 @@ def load_packed(folder):
         f"residual mode {model['residual']} and the residual texture disagree",
     )
     if residual is not None:
+        layers = sum(lv.clusters * (1 + lv.lpca_components) for lv in levels)
         need(
-            residual.shape == (c * (1 + k), len(light_dirs), len(view_dirs), 3),
+            residual.shape == (layers, len(light_dirs), len(view_dirs), 3),
             "residual",
-            f"expected {c}·(1 + {k}) layers of {len(view_dirs)}×{len(light_dirs)} RGB",
+            f"expected {layers} layers (Σ clusters·(1 + lpcaComponents) over manifest levels) "
+            f"of {len(view_dirs)}×{len(light_dirs)} RGB",
         )
+        for i, lv in enumerate(levels):
+            end = lv.residual_layer + lv.clusters * (1 + lv.lpca_components)
+            if end > len(residual):
+                raise SPMMError(
+                    f"{folder / 'manifest.json'}: field levels/{i}/residualLayer: layers "
+                    f"{lv.residual_layer}…{end - 1} of level {i} lie beyond the residual "
+                    f"texture's {len(residual)}"
+                )
     lpca = tex.get("lpca")
     need((lpca is None) == (k == 0), "lpca", "LPCA components and the lpca texture disagree")
     if lpca is not None:
         need(
-            lpca.shape == (-(-k // 4), t["height"], t["width"], 4),
+            lpca.shape == (-(-k // 4), atlas_h, atlas_w, 4),
             "lpca",
-            f"expected {-(-k // 4)} layers of the texel size, RGBA",
+            f"expected {-(-k // 4)} layers of the texels atlas's size, RGBA",
         )
     families = np.rint(tex["lobeTable"][..., 0].reshape(-1, 2)[:j, 0].astype(np.float32))
     need(
@@ -154,5 +172,89 @@ def load_packed(folder):
         lpca_components=k,
         residual_mode=model["residual"],
         families=tuple(model["families"]),
+        levels=levels,
     )
     return EvaluationData(packed, light_tri, view_tri), manifest
+
+
+def _levels(path, manifest):
+    """The PackedLevels of manifest.levels (or the one level a manifest without it has), each
+    field checked against the layout of docs/format.md; errors name the field."""
+    t, model = manifest["texels"], manifest["model"]
+    entries = manifest.get("levels")
+    if entries is None:
+        entries = [
+            {
+                "level": 0,
+                "x": 0,
+                "y": 0,
+                "width": t["width"],
+                "height": t["height"],
+                "clusters": manifest["clusters"],
+                "maxLobes": model["maxLobes"],
+                "lpcaComponents": model["lpcaComponents"],
+                "residualLayer": 0,
+            }
+        ]
+    rects, _ = atlas_rects(t["width"], t["height"], len(entries))
+    out = []
+    for i, e in enumerate(entries):
+
+        def bad(name, what, i=i, e=e):
+            raise SPMMError(f"{path}: field levels/{i}/{name} is {e.get(name)!r}; {what}")
+
+        if e["level"] != i:
+            bad("level", f"expected {i} (levels are listed in order, level 0 first)")
+        x, y, w, h = rects[i]
+        for name, value in (("width", w), ("height", h)):
+            size = t[name]
+            if e[name] != value or (value << i) != size:
+                bad(name, f"level {i} of a {t['width']}×{t['height']} material is {w}×{h}")
+        for name, value in (("x", x), ("y", y)):
+            if e[name] != value:
+                bad(name, f"level {i} lies at ({x}, {y}) in the atlas (docs/format.md)")
+        for name, top in (
+            ("clusters", manifest["clusters"]),
+            ("maxLobes", model["maxLobes"]),
+            ("lpcaComponents", model["lpcaComponents"]),
+        ):
+            if e[name] > top or (i == 0 and e[name] != top):
+                also = "equal to" if i == 0 else "at most"
+                bad(name, f"expected {also} the model's {top} (level 0's)")
+        if i == 0 and e["residualLayer"] != 0:
+            bad("residualLayer", "expected 0 (level 0's clusters come first)")
+        out.append(
+            PackedLevel(
+                i,
+                x,
+                y,
+                w,
+                h,
+                e["clusters"],
+                e["maxLobes"],
+                e["lpcaComponents"],
+                e["residualLayer"],
+            )
+        )
+    return tuple(out)
+
+
+def _check_level_texels(manifest_path, path, texels, levels, model):
+    """Every level's cluster ids below its clusters and lobe counts at most its maxLobes, and
+    the atlas zero outside the levels."""
+    inside = np.zeros(texels.shape[:2], bool)
+    for i, lv in enumerate(levels):
+        block = texels[lv.y : lv.y + lv.height, lv.x : lv.x + lv.width]
+        inside[lv.y : lv.y + lv.height, lv.x : lv.x + lv.width] = True
+        if block[..., 0].max() >= lv.clusters:
+            raise SPMMError(
+                f"{path}: level {i} holds cluster ids up to {int(block[..., 0].max())}, beyond "
+                f"its {lv.clusters} ({manifest_path}: field levels/{i}/clusters)"
+            )
+        if block[..., 1].max() > lv.max_lobes:
+            raise SPMMError(
+                f"{path}: level {i} holds lobe counts up to {int(block[..., 1].max())}, above "
+                f"its {lv.max_lobes} ({manifest_path}: field levels/{i}/maxLobes)"
+            )
+    if texels[~inside].any():
+        raise SPMMError(f"{path}: non-zero texels outside every level of the atlas")

@@ -20,7 +20,7 @@ from spmm import __version__
 from spmm.constants import MANIFEST_VERSION
 from spmm.core.evaluate import EvaluationData, evaluate_spmm
 from spmm.core.fit_report import level_names
-from spmm.core.packed_layout import measured_values, pack_material
+from spmm.core.packed_layout import measured_values, pack_pyramid
 from spmm.core.spmm_model import lobe_sum, lobe_table
 from spmm.errors import SPMMError
 from spmm.io.atomic import atomic_directory
@@ -46,6 +46,17 @@ LAYOUTS = {
     "(nx, ny, nz, twist)",
     "residual": "layer c*(1+K)+k, texel (view, light): k = 0 mean residual, k > 0 LPCA basis k",
     "lpca": "layer k / 4, texel (x, y): channel k % 4 holds LPCA coefficient k",
+}
+# With a pyramid (manifest.levels), the same per level (docs/format.md).
+PYRAMID_LAYOUTS = {
+    "texels": "atlas of the levels (manifest levels x, y): r level-local cluster id, g lobe count",
+    "lobes": "atlas of the levels, layer j: rgb lobe j's RGB weight as half bits, a its global "
+    "index in the table",
+    "lobeTable": "the levels' lobes, level 0's first; lobe i at texels (2*(i % 128), i / 128) "
+    "and the next: (family, p0, p1, p2), (nx, ny, nz, twist)",
+    "residual": "layer residualLayer+c*(1+K)+k of each level, texel (view, light): k = 0 mean "
+    "residual, k > 0 LPCA basis k",
+    "lpca": "atlas of the levels, layer k / 4: channel k % 4 holds LPCA coefficient k",
 }
 
 
@@ -81,6 +92,42 @@ def _fit_levels(report, packed, model):
             psnr = entry[src]["psnr_db"]  # infinite for an exact fit: JSON writes it as null
             psnr = None if isinstance(psnr, float) and not math.isfinite(psnr) else psnr
             out[dst] = {"rmse": entry[src]["rmse"], "psnrDb": psnr}
+    return out
+
+
+def _tier_level(residual_mode, k):
+    """The fit report's reconstruction level that a packed level ships."""
+    if residual_mode == "none":
+        return "lobes"
+    return f"lpca{k}" if residual_mode == "lpca" and k else "mean"
+
+
+def _manifest_levels(report, packed):
+    """manifest.levels: each level's rectangle, schedule and residual layer, with the PSNR of
+    what it ships against its filtered BTF at the measured pairs (the fit report's pyramid;
+    null when exact or not reported)."""
+    pyramid = report.get("pyramid") if isinstance(report, dict) else None
+    out = []
+    for level in packed.pyramid:
+        entry = {
+            "level": level.level,
+            "x": level.x,
+            "y": level.y,
+            "width": level.width,
+            "height": level.height,
+            "clusters": level.clusters,
+            "maxLobes": level.max_lobes,
+            "lpcaComponents": level.lpca_components,
+            "residualLayer": level.residual_layer,
+        }
+        figures = None
+        if isinstance(pyramid, list) and level.level < len(pyramid):
+            name = _tier_level(packed.residual_mode, level.lpca_components)
+            figures = pyramid[level.level].get("levels", {}).get(name, {}).get("measured")
+        if figures is not None:
+            psnr = figures["psnr_db"]
+            entry["psnrDb"] = None if isinstance(psnr, float) and not math.isfinite(psnr) else psnr
+        out.append(entry)
     return out
 
 
@@ -132,13 +179,17 @@ def pack(
     container="ktx2",
     zstd=False,
     clamp_half=False,
+    levels=(),
 ):
-    """Write the packed material folder; returns the manifest dict."""
+    """Write the packed material folder; returns the manifest dict. levels: the coarser levels
+    of the model's prefiltered pyramid (spmm.io.archives.load_spmm_levels), packed into the
+    atlases beside it (docs/format.md); none gives the one-level layout."""
     if container not in ("ktx2", "png"):
         raise SPMMError(f"--container: {container!r}; expected ktx2 or png")
     if zstd and container != "ktx2":
         raise SPMMError("--zstd: supercompression applies to the ktx2 container only")
-    packed, half_report = pack_material(model, quality, clamp_half)
+    packed, half_report = pack_pyramid([model, *levels], quality, clamp_half)
+    layouts = PYRAMID_LAYOUTS if len(packed.pyramid) > 1 else LAYOUTS
     same_sets = np.array_equal(model.light_dirs, model.view_dirs)
     light_file = "directions.json" if same_sets else "directions-light.json"
     view_file = "directions.json" if same_sets else "directions-view.json"
@@ -165,7 +216,7 @@ def pack(
                 "height": int(array.shape[-3]),
                 "layers": int(array.shape[0]) if layered else 0,
                 "supercompression": "zstd" if zstd else "none",
-                "layout": LAYOUTS[role],
+                "layout": layouts[role],
             }
         for file, doc in documents.items():
             (tmp / file).write_text(
@@ -211,6 +262,7 @@ def pack(
                 "half": {**counts, "details": half_report.lines()},
             },
             "generator": {"tool": f"spmm-tools {__version__}", "source": report.get("source", {})},
+            "levels": _manifest_levels(report, packed),
         }
         validate(manifest, "manifest", f"{out_dir / 'manifest.json'} (about to be written)")
         (tmp / "manifest.json").write_text(

@@ -74,7 +74,23 @@ def summary_lines(report):
         )
     usage = ", ".join(f"{k} {v}" for k, v in report["lobes"]["family_usage"].items())
     lines.append(f"  lobe families used: {usage}")
+    pyramid = report.get("pyramid") or []
+    if pyramid:
+        lines.append(f"  pyramid: {len(pyramid)} levels, each against its box-filtered BTF")
+        lines += [f"  {level_line(entry)}" for entry in pyramid]
     return lines
+
+
+def level_line(entry):
+    """One line of a pyramid level (an entry of the report's "pyramid" list): size, schedule,
+    PSNR of its full reconstruction against its filtered BTF, fit time."""
+    measured = entry.get("measured", {}).get("psnr_db", float("nan"))
+    held = entry.get("held_out", {}).get("psnr_db", float("nan"))
+    return (
+        f"level {entry['level']}: {entry['width']}×{entry['height']} texels, "
+        f"{entry['clusters']} clusters, ≤ {entry['max_lobes']} lobes, {entry['lpca']} LPCA   "
+        f"measured {measured:6.2f} dB   held out {held:6.2f} dB   fit {entry['fit_time_s']:.1f} s"
+    )
 
 
 def read_report(path):

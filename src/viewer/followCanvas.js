@@ -1,0 +1,33 @@
+// The viewer follows its canvas (issue 13: the app ignored the device pixel ratio and window
+// resizes): the drawing buffer is the canvas's CSS box times window.devicePixelRatio, kept so as
+// the box resizes (a ResizeObserver: window resizes, layout, the URL's fixed size) and as the
+// ratio changes (browser zoom, a window moved to another screen). A scene's canvas size, which
+// loadScene applies, gives way to the box. Shared by the app and the embed.
+
+/** Keeps `viewer`'s size and pixel ratio those of `canvas`; returns a function that stops it. */
+export function followCanvas(viewer, canvas) {
+	const fit = () => {
+		const box = canvas.getBoundingClientRect();
+		const width = Math.max(1, Math.round(box.width));
+		const height = Math.max(1, Math.round(box.height));
+		if (width !== viewer.width || height !== viewer.height) viewer.setSize(width, height);
+	};
+	const observer = new ResizeObserver(fit);
+	observer.observe(canvas);
+	viewer.addEventListener("loaded", fit);
+
+	let media;
+	const watchRatio = () => {
+		const ratio = window.devicePixelRatio || 1;
+		if (ratio !== viewer.renderer.getPixelRatio()) viewer.setPixelRatio(ratio);
+		media?.removeEventListener("change", watchRatio);
+		media = window.matchMedia(`(resolution: ${ratio}dppx)`);
+		media.addEventListener("change", watchRatio);
+	};
+	watchRatio();
+	return () => {
+		observer.disconnect();
+		viewer.removeEventListener("loaded", fit);
+		media?.removeEventListener("change", watchRatio);
+	};
+}
