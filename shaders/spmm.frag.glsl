@@ -3,6 +3,9 @@
 // its lobe evaluations and residual lookup (Silva et al. 2012, section 3.1). One texel a
 // fragment: with SPMM_FILTER 1 the one stochastic filtering picks for this pixel and sample
 // (Pharr et al. 2024; issue 13), with SPMM_FILTER 0 the level-0 texel under the uv (nearest).
+// SPMM_FILTER 2 (bilinear) shades the four level-0 texels around the uv and blends them with
+// the bilinear weights: filtering after shading exactly, at 4 texel evaluations a fragment (the
+// benchmark's close-up reference).
 #include "constants.glsl"
 #include "evaluate_spmm.glsl"
 #include "random.glsl"
@@ -25,18 +28,12 @@ in vec3 vWorldPosition;
 in vec3 vWorldNormal;
 in vec4 vWorldTangent;
 
-void main() {
-	vec3 n = normalize(vWorldNormal);
-	vec3 t = normalize(vWorldTangent.xyz - n * dot(n, vWorldTangent.xyz));
-	vec3 b = cross(n, t) * vWorldTangent.w;
-	mat3 toLocal = transpose(mat3(t, b, n)); // world -> material frame (x = u, y = v, z = normal)
-	vec3 wo = toLocal * normalize(cameraPosition - vWorldPosition);
-#if SPMM_FILTER == 1
-	vec4 xi = spmm_random(uvec2(gl_FragCoord.xy), spmmSample);
-	SPMMFragment f = spmm_prepare_texel(select_texel(vUv, dFdx(vUv), dFdy(vUv), xi), wo);
-#else
-	SPMMFragment f = spmm_prepare(vUv, wo);
-#endif
+// Radiance of atlas texel texel (nearest_texel, select_texel, bilinear_texels) seen from wo
+// (material frame) under every directional light of the scene, whose directions toLocal turns
+// from world into the material frame.
+// Twin of spmm.core.evaluate.shade_texel.
+vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal) {
+	SPMMFragment f = spmm_prepare_texel(texel, wo);
 	vec3 radiance = vec3(0.0);
 #if NUM_DIR_LIGHTS > 0
 	for (int i = 0; i < NUM_DIR_LIGHTS; i++) {
@@ -44,6 +41,29 @@ void main() {
 		vec3 toLight = normalize((vec4(directionalLights[i].direction, 0.0) * viewMatrix).xyz);
 		radiance += spmm_light(f, toLocal * toLight) * directionalLights[i].color;
 	}
+#endif
+	return radiance;
+}
+
+void main() {
+	vec3 n = normalize(vWorldNormal);
+	vec3 t = normalize(vWorldTangent.xyz - n * dot(n, vWorldTangent.xyz));
+	vec3 b = cross(n, t) * vWorldTangent.w;
+	mat3 toLocal = transpose(mat3(t, b, n)); // world -> material frame (x = u, y = v, z = normal)
+	vec3 wo = toLocal * normalize(cameraPosition - vWorldPosition);
+#if SPMM_FILTER == 2
+	BilinearTexels around = bilinear_texels(vUv);
+	vec3 radiance = vec3(0.0);
+	for (int k = 0; k < 4; k++) {
+		if (around.weight[k] > 0.0) { // a texel centre, or a non-finite uv: fewer evaluations
+			radiance += around.weight[k] * shade_texel(around.texel[k], wo, toLocal);
+		}
+	}
+#elif SPMM_FILTER == 1
+	vec4 xi = spmm_random(uvec2(gl_FragCoord.xy), spmmSample);
+	vec3 radiance = shade_texel(select_texel(vUv, dFdx(vUv), dFdy(vUv), xi), wo, toLocal);
+#else
+	vec3 radiance = shade_texel(nearest_texel(vUv), wo, toLocal);
 #endif
 	gl_FragColor = vec4(radiance, 1.0);
 	#include <tonemapping_fragment>

@@ -4,7 +4,8 @@
 // so each sample picks ONE texel at random with the filter's weights and shades it; the mean over
 // samples and frames is the filtered shading. Bilinear up close; trilinear over the prefiltered
 // pyramid and anisotropic (a box along the footprint's major axis) far away. The steps, the
-// special cases and the float32 operation order are spmm.core.texel_select's.
+// special cases and the float32 operation order are spmm.core.texel_select's. bilinear_texels
+// gives the filter `bilinear` its four texels and weights (the exact blend, a reference).
 #include "constants.glsl"
 #include "spmm_uniforms.glsl"
 
@@ -63,4 +64,36 @@ ivec3 select_texel(vec2 uv, vec2 dx, vec2 dy, vec4 xi) {
 	w = mix(w, vec2(0.0), not_finite(w));
 	ivec2 t = ivec2(clamp(w, vec2(0.0), size - 1.0));
 	return ivec3(rect.xy + t, level);
+}
+
+// The filter `bilinear` (SPMM_FILTER 2): the four level-0 texels around uv, centres at
+// (i + 0.5) / size, wrapped, in the order (x0, y0), (x1, y0), (x0, y1), (x1, y1), and their
+// bilinear weights. spmm.frag.glsl shades all four and blends them: filtering after shading
+// exactly, 4 texel evaluations a sample (the close-up reference of issue 13).
+struct BilinearTexels {
+	ivec3 texel[4]; // atlas x, atlas y, level 0
+	vec4 weight;
+};
+
+// A NaN or infinite uv gives texel (0, 0) with weight 1 (select_texel's choice).
+// Twin of spmm.core.texel_select.bilinear_texels.
+BilinearTexels bilinear_texels(vec2 uv) {
+	ivec4 rect = spmmLevelRect[0];
+	vec2 size = vec2(rect.zw);
+	vec2 centre = any(not_finite(uv)) ? vec2(0.5) : (uv - floor(uv)) * size;
+	vec2 p = centre - 0.5;
+	vec2 low = floor(p); // -1 ... size - 1: fract(uv) <= 1 after rounding
+	vec2 f = p - low; // the weights of the next column and row
+	ivec2 i0 = ivec2(low);
+	ivec2 a = i0 + rect.zw * ivec2(lessThan(i0, ivec2(0)));
+	ivec2 b = i0 + 1;
+	b -= rect.zw * ivec2(greaterThanEqual(b, rect.zw));
+	vec2 g = 1.0 - f;
+	BilinearTexels t;
+	t.texel[0] = ivec3(rect.xy + ivec2(a.x, a.y), 0);
+	t.texel[1] = ivec3(rect.xy + ivec2(b.x, a.y), 0);
+	t.texel[2] = ivec3(rect.xy + ivec2(a.x, b.y), 0);
+	t.texel[3] = ivec3(rect.xy + ivec2(b.x, b.y), 0);
+	t.weight = vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y);
+	return t;
 }

@@ -5,14 +5,13 @@ import { coverageMask, displayImage, flicker, median, psnr } from "./imageMetric
 
 // Browser side of `npm run bench:filtering` (bench/filtering/benchFiltering.mjs drives it): the
 // demo scene in a Viewer, rendered into its float accumulation target (Viewer.readMean) and
-// compared, as displayed, with references kept in this page. Metric renders clear the
-// background to alpha 0, so that the model's coverage gives the mask the metrics use; the
-// screenshots keep the scene's background.
+// compared, as displayed, with references kept in this page. The accumulation renders over a
+// transparent background (src/viewer/Accumulator.js), so the mean's alpha is the model's
+// coverage, which gives the mask the metrics use; the screenshots show the scene's background.
 const canvas = document.getElementById("viewer");
 let viewer;
 let views;
 const references = new Map(); // `${view}/${kind}` → {display, mask}
-const background = { color: null };
 
 function setView(name) {
 	const view = views.find((v) => v.name === name);
@@ -32,9 +31,6 @@ window.benchLoad = async ({ width, height }) => {
 	await viewer.loadScene(await (await fetch("/scenes/demo.json")).json(), {
 		baseUrl: new URL("/scenes/demo.json", location.href).href,
 	});
-	background.color = viewer.scene.background;
-	viewer.scene.background = null;
-	viewer.renderer.setClearColor(0x000000, 0);
 	views = filteringViews(viewer);
 	return { views, renderer: rendererName() };
 };
@@ -156,15 +152,10 @@ window.benchScreenshot = async (name, setting) => {
 	const view = setView(name);
 	viewer.setCamera(view.camera);
 	viewer.setKnobs(SETTINGS[setting].knobs);
-	viewer.scene.background = background.color;
-	try {
-		const bytes = await viewer.screenshot({ samples: SETTINGS[setting].samples });
-		let binary = "";
-		for (const b of bytes) binary += String.fromCharCode(b);
-		return btoa(binary);
-	} finally {
-		viewer.scene.background = null;
-	}
+	const bytes = await viewer.screenshot({ samples: SETTINGS[setting].samples });
+	let binary = "";
+	for (const b of bytes) binary += String.fromCharCode(b);
+	return btoa(binary);
 };
 
 window.benchReady = true;

@@ -14,8 +14,8 @@ import { levelUniforms, spmmUniforms } from "./spmmUniforms.js";
  * its defines (src/material/spmmDefines.js): `quality`, a preset of QUALITY_PRESETS ("full",
  * "balanced", "fast", "lobes"), sets them all; `setKnobs()` or the properties `maxLobes`
  * (1…packed), `residual` ("none" | "mean" | "lpca"), `lpcaComponents` (0…packed), `families`
- * (a subset of the packed ones), `filter` ("stochastic" | "nearest") and `pyramid` (true | false)
- * change some. Edits are uniforms: `tint`, `roughnessScale`, `residualStrength`.
+ * (a subset of the packed ones), `filter` ("stochastic" | "nearest" | "bilinear") and `pyramid`
+ * (true | false) change some. Edits are uniforms: `tint`, `roughnessScale`, `residualStrength`.
  *
  * Texture filtering (issue 13): with the stochastic filter (the default) every fragment reads
  * ONE texel, picked at random from its uv footprint with the filter's weights (bilinear up
@@ -125,7 +125,10 @@ export class SPMMMaterial extends ShaderMaterial {
 	get filter() {
 		return this.knobs.filter;
 	}
-	/** "stochastic" (one texel a sample from the pixel's footprint) or "nearest" (level 0). */
+	/**
+	 * "stochastic" (one texel a sample from the pixel's footprint), "nearest" (level 0) or
+	 * "bilinear" (the four level-0 texels around the uv, each shaded, blended: 4× the cost).
+	 */
 	set filter(name) {
 		this.setKnobs({ filter: name });
 	}

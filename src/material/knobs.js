@@ -3,9 +3,11 @@ import { FILTERS, QUALITY_PRESETS, RESIDUAL_MODES, spmmDefines } from "./spmmDef
 
 // The two kinds of setting a material has (docs/scene.md). Knobs choose what the shader compiles
 // (a change recompiles it): how many lobes, which residual, how many LPCA components, which lobe
-// families, which texture filter and whether it uses the prefiltered pyramid (issue 13). Edits are uniforms (the next frame shows them): a tint, a roughness scale, a residual
-// strength. A quality preset names one set of knobs (QUALITY_PRESETS); knobs given on top of it
-// replace its values one by one, and every knob is clamped to what the material packs.
+// families, which texture filter (nearest, stochastic, or bilinear: a reference at 4× the cost)
+// and whether it uses the prefiltered pyramid (issue 13). Edits are uniforms (the next frame
+// shows them): a tint, a roughness scale, a residual strength. A quality preset names one set of
+// knobs (QUALITY_PRESETS); knobs given on top of it replace its values one by one, and every
+// knob is clamped to what the material packs.
 
 /** The knobs, in the order the panel shows them. */
 export const KNOB_NAMES = Object.freeze([

@@ -8,9 +8,10 @@ export const RESIDUAL_MODES = Object.freeze({ none: 0, mean: 1, lpca: 2 });
 /**
  * The texture filters and the value of SPMM_FILTER for each (issue 13): "stochastic" picks one
  * texel a sample from the pixel's footprint (shaders/texel_select.glsl; Pharr et al. 2024),
- * "nearest" reads the level-0 texel under the uv.
+ * "nearest" reads the level-0 texel under the uv, "bilinear" shades the four level-0 texels
+ * around the uv and blends them (4 texel evaluations a sample, about 4× the cost; a reference).
  */
-export const FILTERS = Object.freeze({ nearest: 0, stochastic: 1 });
+export const FILTERS = Object.freeze({ nearest: 0, stochastic: 1, bilinear: 2 });
 
 /** The most LPCA components a manifest may hold (schemas/manifest.schema.json). */
 const MAX_LPCA_COMPONENTS = manifestSchema.properties.model.properties.lpcaComponents.maximum;
@@ -39,7 +40,7 @@ export const QUALITY_PRESETS = {
  *
  * @param {object} manifest - a validated manifest (version 2)
  * @param {{maxLobes?: number, residual?: "none"|"mean"|"lpca", lpcaComponents?: number,
- *   families?: string[], filter?: "stochastic"|"nearest", pyramid?: boolean,
+ *   families?: string[], filter?: "stochastic"|"nearest"|"bilinear", pyramid?: boolean,
  *   unoptimised?: boolean|number}} [knobs] - families: the subset of the
  *   manifest's to keep (all); unoptimised: for `npm run bench` only, the shader without the
  *   optimisations, true or the bit flags of SPMM_UNOPTIMISED (shaders/evaluate_spmm.glsl)
@@ -57,7 +58,8 @@ export function spmmDefines(manifest, knobs = {}) {
 			: 0;
 	const families = (knobs.families ?? model.families).filter((f) => model.families.includes(f));
 	const filter = knobs.filter ?? "stochastic";
-	if (!Object.hasOwn(FILTERS, filter)) throw new Error(`filter ${filter}: expected stochastic or nearest`);
+	if (!Object.hasOwn(FILTERS, filter))
+		throw new Error(`filter ${filter}: expected stochastic, nearest or bilinear`);
 	if (knobs.pyramid !== undefined && typeof knobs.pyramid !== "boolean")
 		throw new Error(`pyramid ${knobs.pyramid}: expected true or false`);
 	const levels = manifest.levels?.length ?? 1; // none: one level (src/material/materialLevels.js)

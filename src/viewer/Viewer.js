@@ -36,6 +36,12 @@ export const MIN_FRAME_BUDGET_MS = 1;
 export const MAX_FRAME_BUDGET_MS = 1000;
 /** The largest device pixel ratio the viewer takes (a drawing buffer of 8 × 8 pixels a CSS pixel). */
 export const MAX_PIXEL_RATIO = 8;
+/**
+ * The near plane's bounds in metres: a hundredth of the distance to the orbit target within them,
+ * so that a close-up of a few texels (millimetres away) is not clipped and depth precision follows
+ * the zoom (issue 13's close-up view).
+ */
+const NEAR_PLANE_M = Object.freeze({ min: 1e-5, max: 0.01 });
 /** How long after the controls' last "end" the interaction counts as over (a wheel zoom's ticks), in ms. */
 const INTERACTION_TAIL_MS = 150;
 /** The knobs a material keeps under the governor's cheaper preset: how it filters, not what it costs. */
@@ -653,6 +659,7 @@ export class Viewer extends EventTarget {
 	render() {
 		if (this.contextLost) return;
 		const start = performance.now();
+		this.#fitNearPlane();
 		const interactive = this.interacting && this.restart;
 		if (interactive) {
 			if (this.governor.fast !== this.fastShown) this.#showFast(this.governor.fast);
@@ -693,6 +700,7 @@ export class Viewer extends EventTarget {
 		checkSamples(n, "renderSamples");
 		if (this.contextLost) return;
 		const start = performance.now();
+		this.#fitNearPlane();
 		if (this.fastShown) this.#showFast(false);
 		this.renderScale = MAX_RENDER_SCALE;
 		this.#resizeAccumulator(MAX_RENDER_SCALE);
@@ -714,6 +722,15 @@ export class Viewer extends EventTarget {
 	 */
 	readMean() {
 		return this.accumulator.readMean();
+	}
+
+	/** The near plane at a hundredth of the distance to the orbit target (NEAR_PLANE_M). */
+	#fitNearPlane() {
+		const distance = this.camera.position.distanceTo(this.controls.target);
+		const near = Math.min(NEAR_PLANE_M.max, Math.max(NEAR_PLANE_M.min, distance / 100));
+		if (near === this.camera.near) return;
+		this.camera.near = near;
+		this.camera.updateProjectionMatrix();
 	}
 
 	/** The next sample of the accumulation: the shared sample index, the camera jittered by it. */

@@ -6,6 +6,7 @@ from spmm.core.evaluate import (
     Knobs,
     evaluate_spmm,
     nearest_texel,
+    shade_texel,
     spmm_light,
     spmm_prepare_texel,
     texel_index,
@@ -106,3 +107,23 @@ def test_a_texel_of_a_level_the_material_lacks_is_refused(pyramid):
         spmm_prepare_texel(data, [[0, 0, 4]], [[0.0, 0.0, 1.0]])
     with pytest.raises(SPMMError, match="texel: expected"):
         spmm_prepare_texel(data, [[0, 0]], [[0.0, 0.0, 1.0]])
+
+
+def test_shade_texel_sums_every_light_with_its_colour(pyramid, bonn, rng):
+    # The shader's shade_texel: one spmm_prepare_texel, then each light's spmm_light · colour.
+    data, _ = pyramid
+    n = 200
+    level = data.material.pyramid[1]
+    x, y = level.x + rng.integers(0, level.width, n), level.y + rng.integers(0, level.height, n)
+    texel = np.stack([x, y, np.ones(n, int)], axis=-1)
+    wo = bonn[rng.integers(0, 81, n)]
+    wi1, wi2 = bonn[rng.integers(0, 81, n)], bonn[rng.integers(0, 81, n)]
+    c1, c2 = np.array([1.0, 0.5, 0.25]), np.array([0.2, 0.3, 2.0])
+    assert np.array_equal(shade_texel(data, texel, wo, []), np.zeros((n, 3)))
+    one = shade_texel(data, texel, wo, [(wi1, [1.0, 1.0, 1.0])])
+    assert np.array_equal(one, spmm_light(data, spmm_prepare_texel(data, texel, wo), wi1))
+    two = shade_texel(data, texel, wo, [(wi1, c1), (wi2, c2)])
+    f = spmm_prepare_texel(data, texel, wo)
+    want = spmm_light(data, f, wi1) * c1 + spmm_light(data, f, wi2) * c2
+    assert np.allclose(two, want, rtol=1e-12)
+    assert np.count_nonzero(one.sum(-1) > 1e-4) > n / 4  # not vacuous: most are lit

@@ -16,6 +16,7 @@ from spmm.core.random import spmm_random
 from spmm.core.texel_select import (
     MAX_ANISOTROPY,
     SelectionData,
+    bilinear_texels,
     is_nan,
     is_robust,
     not_finite,
@@ -190,3 +191,58 @@ def test_bit_classification_and_robustness_flags():
     # lod 1 exactly with xi.w = 0: level 1 + (0 < fract(1 ± δ)) flips: not robust.
     at = np.array([[0.3, 0.3, 0.5, 0.0]], np.float32)
     assert not is_robust(data, [0.5, 0.5], [2 / 32, 0], [0, 2 / 32], at)[0]
+
+
+# --- the filter `bilinear` (SPMM_FILTER 2): the four texels the stochastic filter draws from ---
+
+
+def test_bilinear_texels_are_the_stochastic_filters_expectation_at_magnification():
+    # Up close (zero derivatives) the stochastic filter draws texel k of level 0 with the
+    # bilinear weight k: bilinear_texels lists the same texels with those weights.
+    data = pyramid(48, 20, 3)  # non-square, sizes that are no powers of two
+    xi = draws()
+    rng = np.random.default_rng(7)
+    for uv in [*rng.uniform(-3, 3, (4, 2)), (0.0, 0.0), (0.999, 0.01), (-0.25, 1e4)]:
+        texels, weights = bilinear_texels(data, uv)
+        want = {}
+        for t, w in zip(texels.tolist(), weights.tolist(), strict=True):
+            want[tuple(t)] = want.get(tuple(t), 0.0) + w
+        close(frequencies(data, uv, [0.0, 0.0], [0.0, 0.0], xi), want)
+
+
+def test_bilinear_weights_sum_to_one_and_centre_on_the_uv():
+    data = pyramid(48, 20, 3)
+    size = np.array([48, 20])
+    uv = np.random.default_rng(3).uniform(-2, 2, (2000, 2)).astype(np.float32)
+    texels, weights = bilinear_texels(data, uv)
+    assert texels.shape == (2000, 4, 3) and weights.shape == (2000, 4)
+    assert np.all(weights >= 0) and np.allclose(weights.sum(-1), 1, atol=1e-6)
+    assert np.all(texels[..., 2] == 0) and np.all((texels[..., :2] >= 0) & (texels[..., :2] < size))
+    # The weighted mean of the texel centres is uv · size (mod size: the texels wrap).
+    p = np.mod(uv.astype(np.float64), 1) * size - 0.5
+    low = np.floor(p)
+    unwrapped = low[:, None] + np.mod(texels[..., :2] - low[:, None], size)  # low or low + 1
+    assert np.allclose(np.einsum("nk,nkc->nc", weights, unwrapped + 0.5), p + 0.5, atol=1e-4)
+
+
+def test_bilinear_texels_wrap_and_special_uv():
+    data = pyramid(8, 8, 4)
+    # uv = 0: p = −0.5, half of the last column / row and half of the first.
+    texels, weights = bilinear_texels(data, [0.0, 0.0])
+    assert texels.tolist() == [[7, 7, 0], [0, 7, 0], [7, 0, 0], [0, 0, 0]]
+    assert weights.tolist() == [0.25] * 4
+    # uv just below 1 (1 − 2⁻²⁴ rounds to fract 1 − 2⁻²⁴: p = 7.5 − 2⁻²¹), −1e-9 (fract 1),
+    # 1, 3, −2: the same four texels.
+    for uv in ([1.0, 1.0], [3.0, -2.0], [-1e-9, -1e-9], [np.nextafter(1, 0, dtype=np.float32)] * 2):
+        got, w = bilinear_texels(data, uv)
+        assert got.tolist() == texels.tolist()
+        assert np.allclose(w, 0.25, atol=1e-6)
+    # A texel centre is that texel alone.
+    got, w = bilinear_texels(data, [2.5 / 8, 6.5 / 8])
+    assert got[0].tolist() == [2, 6, 0] and w.tolist() == [1, 0, 0, 0]
+    # A one-texel level: every texel is it.
+    got, w = bilinear_texels(pyramid(1, 1, 1), [0.3, 0.8])
+    assert got.tolist() == [[0, 0, 0]] * 4 and abs(w.sum() - 1) < 1e-6
+    for bad in ([np.nan, 0.5], [0.5, np.inf], [-np.inf, np.nan]):
+        got, w = bilinear_texels(data, bad)  # texel (0, 0) alone, as select_texel chooses
+        assert got[0].tolist() == [0, 0, 0] and w.tolist() == [1, 0, 0, 0]

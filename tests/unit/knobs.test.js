@@ -10,7 +10,7 @@ import {
 	presetKnobs,
 } from "../../src/material/knobs.js";
 import { LOBE_FAMILIES } from "../../src/material/lobeFamilies.js";
-import { QUALITY_PRESETS, spmmDefines } from "../../src/material/spmmDefines.js";
+import { FILTERS, QUALITY_PRESETS, spmmDefines } from "../../src/material/spmmDefines.js";
 
 // The one model of knobs and edits (src/material/knobs.js): presets name knobs, knobs on top of
 // them win one by one, every knob is clamped to what a material packs, and the scene schema holds
@@ -53,14 +53,14 @@ describe("knobs and edits", () => {
 			residual: ["none", "mean", "lpca"],
 			lpcaComponents: 4,
 			families: ["lambertian", "ward"],
-			filter: ["nearest", "stochastic"],
+			filter: ["nearest", "stochastic", "bilinear"],
 			levels: 1,
 		});
 		const packed = manifest({ residual: "mean", lpcaComponents: 0, families: ["ward", "lambertian"] });
 		expect(knobLimits(packed)).toMatchObject({
 			residual: ["none", "mean"],
 			families: ["lambertian", "ward"],
-			filter: ["nearest", "stochastic"],
+			filter: ["nearest", "stochastic", "bilinear"],
 			levels: 1,
 		});
 	});
@@ -153,6 +153,22 @@ describe("knobs and edits", () => {
 			});
 		});
 
+		it("compile the bilinear reference over level 0 alone, whatever the pyramid knob", () => {
+			expect(defines(pyramid(6), { filter: "bilinear" })).toEqual({ SPMM_FILTER: 2, SPMM_LEVELS: 1 });
+			expect(defines(pyramid(6), { filter: "bilinear", pyramid: true })).toEqual({
+				SPMM_FILTER: 2,
+				SPMM_LEVELS: 1,
+			});
+			expect(defines(manifest(), { filter: "bilinear" })).toEqual({ SPMM_FILTER: 2, SPMM_LEVELS: 1 });
+			expect(spmmDefines(pyramid(6), { filter: "bilinear" }).knobs).toMatchObject({ filter: "bilinear" });
+		});
+
+		it("are the scene schema's knobs.filter enum", () => {
+			expect(Object.keys(FILTERS).sort()).toEqual(
+				[...sceneSchema.definitions.knobs.properties.filter.enum].sort(),
+			);
+		});
+
 		it("keep their values under every preset, which leaves them alone", () => {
 			for (const preset of PRESET_NAMES) {
 				expect(effectiveKnobs(pyramid(3), preset, { filter: "nearest" }).filter, preset).toBe("nearest");
@@ -161,15 +177,18 @@ describe("knobs and edits", () => {
 		});
 
 		it("refuse an unknown filter and a pyramid that is not a boolean", () => {
-			expect(() => spmmDefines(manifest(), { filter: "bilinear" })).toThrow(
-				"filter bilinear: expected stochastic or nearest",
+			expect(() => spmmDefines(manifest(), { filter: "trilinear" })).toThrow(
+				"filter trilinear: expected stochastic, nearest or bilinear",
 			);
 			expect(() => spmmDefines(manifest(), { filter: "toString" })).toThrow("filter toString");
 			expect(() => spmmDefines(manifest(), { pyramid: 1 })).toThrow("pyramid 1: expected true or false");
 		});
 
 		it("are limited by the material's levels", () => {
-			expect(knobLimits(pyramid(5))).toMatchObject({ filter: ["nearest", "stochastic"], levels: 5 });
+			expect(knobLimits(pyramid(5))).toMatchObject({
+				filter: ["nearest", "stochastic", "bilinear"],
+				levels: 5,
+			});
 		});
 	});
 });

@@ -163,7 +163,7 @@ describe("validateArgs", () => {
 			["setSamples", { frameBudgetMs: 0.5 }, "field frameBudgetMs"],
 			["setSamples", { frameBudgetMs: 2000 }, "field frameBudgetMs"],
 			["setSamples", { samples: 4, quality: "fast" }, "unknown field quality"],
-			["setKnobs", { filter: "bilinear" }, "field filter"],
+			["setKnobs", { filter: "trilinear" }, "field filter"],
 			["setKnobs", { pyramid: "yes" }, "field pyramid"],
 			["getStats", { verbose: true }, "unknown field verbose"],
 			["getScene", [], "args must be an object"],

@@ -1,6 +1,6 @@
 import { checkbox, group, row, select } from "./panelElements.js";
 
-const FILTERS = ["stochastic", "nearest"]; // the scene schema's knobs.filter
+const FILTERS = ["stochastic", "nearest", "bilinear"]; // the scene schema's knobs.filter
 
 /**
  * The texture filtering knobs of material `id` (issue 13; docs/scene.md): the filter, and whether
@@ -27,7 +27,7 @@ export function filterFields(viewer, id, { guard, onChange }) {
 	}
 	if (knobs.pyramid !== undefined) {
 		const box = checkbox(knobs.pyramid, (pyramid) => set({ pyramid }));
-		box.disabled = levels < 2 || knobs.filter === "nearest";
+		box.disabled = levels < 2 || knobs.filter !== "stochastic"; // only it reads the levels
 		rows.push(row(`pyramid (${levels} level${levels === 1 ? "" : "s"})`, box));
 	}
 	return [group("filtering (recompile)", ...rows)];

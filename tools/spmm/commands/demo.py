@@ -2,8 +2,9 @@
 
 Every demo material is fitted by the real fitter from the project's own synthetic BTFs: the
 analytic tiny-weave at 16 × 16 texels, and the four procedural presets at 32 × 32 with 8 clusters
-and 2 LPCA components, so that the five rebuild in a few minutes and ship in about 5 MB, well
-under the 30 MB the viewer's demo may download.
+and 2 LPCA components, each with its prefiltered pyramid (fit's default, issue 13), so that the
+five rebuild in a few minutes and ship in about SIZE MB, well under the 30 MB the viewer's demo
+may download.
 """
 
 import tempfile
@@ -26,7 +27,8 @@ def add_parser(sub):
         "demo",
         help="regenerate the viewer's built-in demo materials",
         description="Regenerate the viewer's demo materials under OUT (default public/"
-        f"materials): {', '.join(DEMO_MATERIALS)}. Each is synthesised, fitted and packed "
+        f"materials): {', '.join(DEMO_MATERIALS)}. Each is synthesised, fitted (with its "
+        "prefiltered pyramid, docs/fit.md) and packed "
         "with fixed seeds, so the output is the same byte for byte.",
     )
     p.add_argument(

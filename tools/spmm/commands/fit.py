@@ -19,7 +19,8 @@ def add_parser(sub):
         "at measured and held-out directions for each quality level. By default also the "
         "prefiltered pyramid (issue 13, docs/fit.md): level k is the BTF box-filtered 2^k × 2^k "
         "in space, fitted with clusters C >> 2k, at most M − k lobes and K >> k LPCA "
-        "components, each reported against its own filtered BTF.",
+        "components, each reported against its own filtered BTF (report.json: pyramid); "
+        "--levels 1 fits level 0 alone.",
     )
     p.add_argument("input", help="BTF: .npz, .btf, .zip or a folder of images")
     p.add_argument("out", help="output model .npz (full precision)")

@@ -1,4 +1,5 @@
-"""`spmm info INPUT`: what a BTF holds, and a contact sheet of a few of its images."""
+"""`spmm info INPUT`: what a BTF holds, and a contact sheet of a few of its images; or the
+levels of a packed material or a fitted model (its prefiltered pyramid, issue 13)."""
 
 import json
 
@@ -10,13 +11,21 @@ from spmm.errors import SPMMError
 def add_parser(sub):
     p = sub.add_parser(
         "info",
-        help="describe a BTF (sizes, directions, value range) and draw a contact sheet",
+        help="describe a BTF (sizes, directions, value range) and draw a contact sheet, or "
+        "list the pyramid levels of a packed material or a model",
         description="Read a BTF in any supported layout and print its texel size, direction "
         "sets, value range and metadata; with --thumbnail, write a PNG contact sheet of a few "
         "(light, view) images (rows: view θ 0/45/75°, columns: light θ 0/30/60/75°), so "
-        "shadows and parallax show.",
+        "shadows and parallax show. Given a packed material (a folder from `spmm pack`) or a "
+        "model (.npz from `spmm fit`), print each level of its prefiltered pyramid instead: "
+        "size, position in the texel atlas, clusters, lobes, LPCA components and PSNR against "
+        "its box-filtered BTF (docs/format.md, docs/fit.md).",
     )
-    p.add_argument("input", help=".npz, .btf, .zip or a folder of images")
+    p.add_argument(
+        "input",
+        help=".npz, .btf, .zip or a folder of images (a BTF); a packed material folder; or a "
+        "model .npz",
+    )
     p.add_argument("--thumbnail", help="write a contact sheet PNG here")
     p.add_argument("--json", action="store_true", help="print the description as JSON")
     p.add_argument("--gamma", default="srgb", help="8/16-bit images: srgb (default) or a number")
@@ -102,8 +111,21 @@ def write_contact_sheet(btf, path):
 
 
 def run(args):
+    from pathlib import Path
+
     from spmm.io.btf_files import read_btf
     from spmm.io.output_policy import check_outputs
+    from spmm.io.pyramid_info import describe_model, describe_packed, level_lines, levels_input
+
+    kind = levels_input(args.input)
+    if kind:
+        if args.thumbnail:
+            what = "a packed material" if kind == "packed" else "a model"
+            raise SPMMError(f"--thumbnail: {args.input} is {what}; contact sheets are of BTFs")
+        describe_levels = describe_packed if kind == "packed" else describe_model
+        info = describe_levels(Path(args.input))
+        print(json.dumps(info, indent=2) if args.json else "\n".join(level_lines(args.input, info)))
+        return
 
     if args.thumbnail:
         check_outputs([args.thumbnail], inputs=[args.input], force=args.force)

@@ -17,9 +17,9 @@ def add_parser(sub):
         "bytes, cluster ids in 1), the direction sets with their triangle lookup, a preview "
         "and a manifest. The folder is written atomically. A model with a prefiltered pyramid "
         "(`spmm fit --levels`) packs every level into the texel, lobe and LPCA atlases "
-        "(docs/format.md); the tier applies to every level. Quality tiers: full (all lobes, "
-        "mean residual, all LPCA components), high (LPCA ≤ 2), medium (mean residual only), "
-        "low (≤ 2 lobes per texel, no residual).",
+        "(docs/format.md); the tier applies to every level, and `spmm info OUT` lists them. "
+        "Quality tiers: full (all lobes, mean residual, all LPCA components), high (LPCA ≤ 2), "
+        "medium (mean residual only), low (≤ 2 lobes per texel, no residual).",
     )
     p.add_argument("model", help="model archive from `spmm fit` (.npz)")
     p.add_argument("out", help="output folder (written atomically)")

@@ -6,9 +6,9 @@ texel's lobes (strongest first, at most the knobs' max_lobes) in their rotated f
 triangle lookup and nine weights per (light, view) pair (Silva et al. 2012, section 3.1), the
 cluster's mean residual plus the texel's LPCA terms, then the clamp at zero and the zero below
 either horizon. As in the shader, spmm_prepare_texel does what does not depend on the light
-(spmm_prepare: of the level-0 texel under uv, the nearest filter) and spmm_light adds one
-light. The GPU probes compare with this, so a test can tell a shader error from a quantisation
-or a fitting error.
+(spmm_prepare: of the level-0 texel under uv, the nearest filter), spmm_light adds one light
+and shade_texel sums the lights (spmm.frag.glsl's). The GPU probes compare with this, so a test
+can tell a shader error from a quantisation or a fitting error.
 """
 
 from dataclasses import dataclass
@@ -236,6 +236,20 @@ def spmm_light(data, fragment, wi, knobs=Knobs()):
     value *= np.asarray(knobs.tint, np.float64)
     visible = (wi[..., 2] > 0) & (fragment.wo[..., 2] > 0)
     return np.where(visible[..., None], np.maximum(value, 0.0), 0.0)
+
+
+def shade_texel(data, texel, wo, lights, knobs=Knobs()):
+    """Radiance (…, 3) of atlas texels texel (…, 3) = (x, y, level) seen from unit directions wo
+    (…, 3), material frame, under every light of `lights`, a sequence of (unit direction wi (…, 3)
+    in the material frame, RGB colour (3,)): the sum of spmm_light · colour over the lights, with
+    the light-independent work done once (the shader's shade_texel, whose lights are three's
+    directional lights turned into the material frame by toLocal). The filter `bilinear` blends
+    four of these with bilinear_texels' weights (spmm.core.texel_select)."""
+    fragment = spmm_prepare_texel(data, texel, wo, knobs)
+    radiance = np.zeros((*fragment.wo.shape[:-1], 3))
+    for wi, colour in lights:
+        radiance = radiance + spmm_light(data, fragment, wi, knobs) * np.asarray(colour, np.float64)
+    return radiance
 
 
 def evaluate_spmm(data, uv, wi, wo, knobs=Knobs()):

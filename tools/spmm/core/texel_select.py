@@ -18,6 +18,10 @@ From the pixel's uv derivatives, in level-0 texels (a = dx · size, b = dy · si
 Derivatives of zero give level 0; infinite ones (or lengths that overflow) the coarsest level,
 without jitter; NaN anywhere in them level 0 without jitter; a NaN or infinite uv texel (0, 0)
 of level 0. The math is float32 throughout, operation by operation as the shader does it.
+
+bilinear_texels is the filter `bilinear` (SPMM_FILTER 2), the exact blend that the stochastic
+filter's draws at magnification average to: the four level-0 texels around uv and their weights,
+each texel shaded and the results blended (4 texel evaluations a sample; a reference).
 """
 
 from dataclasses import dataclass
@@ -141,3 +145,32 @@ def is_robust(data, uv, dx, dy, xi, lod_delta=1e-4, position_delta=1e-5):
     for lod, position in nudges:
         out &= np.all(_select(data, uv, dx, dy, xi, lod, position) == centre, axis=-1)
     return out
+
+
+def bilinear_texels(data, uv):
+    """The four level-0 texels around texture coordinates uv (…, 2), centres at (i + 0.5) / size,
+    wrapped (uv repeats), and their bilinear weights: (texels int64 (…, 4, 3) of (atlas x, atlas y,
+    level 0), weights float32 (…, 4)), in the order (x0, y0), (x1, y0), (x0, y1), (x1, y1). The
+    filter `bilinear` shades all four and blends them (filtering after shading exactly, 4 texel
+    evaluations a sample: the close-up reference of issue 13). A NaN or infinite uv gives texel
+    (0, 0) with weight 1 (select_texel's choice), the three after it with weight 0."""
+    rect = _rects(data)[0]
+    n = rect[2:]
+    size = n.astype(_F)
+    uv = np.asarray(uv, _F)
+    with np.errstate(all="ignore"):
+        bad = np.any(not_finite(uv), axis=-1)
+        centre = np.where(bad[..., None], _F(0.5), (uv - np.floor(uv)) * size)
+        p = centre - _F(0.5)
+        low = np.floor(p)  # −1 … size − 1: fract(uv) ≤ 1 after rounding
+        f = p - low  # the weights of the next column and row
+    i0 = low.astype(np.int64)
+    a = np.where(i0 < 0, i0 + n, i0)
+    b = i0 + 1
+    b = np.where(b >= n, b - n, b)
+    xs = np.stack([a[..., 0], b[..., 0], a[..., 0], b[..., 0]], axis=-1)
+    ys = np.stack([a[..., 1], a[..., 1], b[..., 1], b[..., 1]], axis=-1)
+    texels = np.stack([rect[0] + xs, rect[1] + ys, np.zeros_like(xs)], axis=-1)
+    gx, gy, fx, fy = _F(1) - f[..., 0], _F(1) - f[..., 1], f[..., 0], f[..., 1]
+    weights = np.stack([gx * gy, fx * gy, gx * fy, fx * fy], axis=-1)
+    return texels, weights

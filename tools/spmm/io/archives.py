@@ -87,6 +87,22 @@ def _load(path, expected_format):
     return arrays
 
 
+def archive_format(path):
+    """The format field of an .npz archive (spmm-abrdf, spmm-model), or None when it is not an
+    archive of the tool's; reads that one member only."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            names = archive.namelist()
+            # a format is a short string: a larger member is not one of ours (nor read whole)
+            if "format.npy" not in names or archive.getinfo("format.npy").file_size > 4096:
+                return None
+            with archive.open("format.npy") as member:
+                value = np.lib.format.read_array(member, allow_pickle=False)
+    except (*_ZIP_ERRORS, KeyError):
+        return None
+    return str(value) if value.dtype.kind == "U" and value.ndim == 0 else None
+
+
 def _field(arrays, path, name):
     if name not in arrays:
         raise SPMMError(f"{path}: field {name} is missing")

@@ -136,8 +136,8 @@ def load_packed(folder):
         need(
             residual.shape == (layers, len(light_dirs), len(view_dirs), 3),
             "residual",
-            f"expected {layers} layers (Σ clusters·(1 + lpcaComponents) over manifest levels) "
-            f"of {len(view_dirs)}×{len(light_dirs)} RGB",
+            f"expected {layers} layers (Σ clusters·(1 + lpcaComponents) over manifest field "
+            f"levels) of {len(view_dirs)}×{len(light_dirs)} RGB",
         )
         for i, lv in enumerate(levels):
             end = lv.residual_layer + lv.clusters * (1 + lv.lpca_components)
