@@ -17,7 +17,14 @@ def add_parser(sub):
         description="Evaluate a packed material as the shader does (spmm.core.evaluate) at "
         'probes, JSON {"probes": [{"uv": [u, v], "wi": [x, y, z], "wo": [x, y, z]}, ...], '
         '"knobs": {"max_lobes": M, "residual": "none|mean|lpca", "lpca_components": K}} '
-        '(knobs optional); prints {"values": [[r, g, b], ...]}.',
+        '(knobs optional); prints {"values": [[r, g, b], ...]}. The texture filter (issue 13, '
+        'docs/architecture.md "Texel selection") is the document\'s "filter": "nearest" (the '
+        'default: the level-0 texel under uv), "bilinear" (the four level-0 texels around uv, '
+        'each shaded, blended), or "stochastic": the mean over "samples" (default 1) samples '
+        's = 0, 1, … of the texel select_texel picks from the probe\'s uv derivatives "dx", '
+        '"dy" (per screen pixel; default [0, 0]) with the random numbers of its "pixel" [x, y] '
+        '(default [0, 0]) and sample s, over the prefiltered pyramid unless "pyramid" is false: '
+        "what the viewer's accumulation converges to at that pixel, without the jitter.",
     )
     p.add_argument("material", help="packed material folder")
     p.add_argument("probes", help="probes JSON file")
@@ -75,8 +82,70 @@ def _check_knobs(knobs, where):
     return knobs
 
 
+FILTERS = ("nearest", "stochastic", "bilinear")  # the scene knob filter's values
+
+
+def _check_filter(doc, probes, where):
+    """(filter, samples, pyramid, dx, dy, pixel) of a probes document, each checked and named."""
+    from spmm.constants import CONSTANTS
+
+    most = CONSTANTS["sampling"]["maxSamples"]
+    name = doc.get("filter", "nearest")
+    if name not in FILTERS:
+        raise SPMMError(f"{where}: field filter is {json.dumps(name)}; expected one of {FILTERS}")
+    samples = doc.get("samples", 1)
+    if not isinstance(samples, int) or isinstance(samples, bool) or not 1 <= samples <= most:
+        raise SPMMError(f"{where}: field samples is {json.dumps(samples)}; expected 1 … {most}")
+    pyramid = doc.get("pyramid", True)
+    if not isinstance(pyramid, bool):
+        raise SPMMError(f"{where}: field pyramid is {json.dumps(pyramid)}; expected true or false")
+
+    def column(field, default):
+        """Two numbers a probe; infinities and NaN allowed (the shader's special cases)."""
+        try:
+            values = np.array([p.get(field, default) for p in probes], np.float64)
+        except (TypeError, ValueError):
+            values = np.zeros((0,))
+        if values.shape != (len(probes), 2):
+            raise SPMMError(f"{where}: field probes/*/{field} must be two numbers a probe")
+        return values
+
+    pixel = column("pixel", [0, 0])
+    whole = np.isfinite(pixel) & (pixel == np.floor(pixel))
+    if not np.all(whole) or np.any(pixel < 0) or np.any(pixel >= 2**24):
+        raise SPMMError(f"{where}: field probes/*/pixel must be two integers in [0, 2^24)")
+    return name, samples, pyramid, column("dx", [0, 0]), column("dy", [0, 0]), pixel
+
+
+def filtered_values(data, uv, wi, wo, knobs, name, samples=1, pyramid=True, dx=0, dy=0, pixel=0):
+    """Radiance (N, 3) at the probes under the filter `name` (FILTERS): the shader's texel choice
+    (spmm.core.texel_select) and its shading (spmm.core.evaluate), averaged over the samples."""
+    from spmm.core.evaluate import spmm_light, spmm_prepare_texel
+    from spmm.core.random import spmm_random
+    from spmm.core.texel_select import SelectionData, bilinear_texels, select_texel
+
+    def shade(texel):
+        return spmm_light(data, spmm_prepare_texel(data, texel, wo, knobs), wi, knobs)
+
+    if name == "nearest":
+        from spmm.core.evaluate import evaluate_spmm
+
+        return evaluate_spmm(data, uv, wi, wo, knobs)
+    selection = SelectionData.of(data.material)
+    if name == "bilinear":
+        texels, weights = bilinear_texels(selection, uv)
+        return sum(weights[:, j, None] * shade(texels[:, j]) for j in range(4))
+    if not pyramid:
+        selection = SelectionData(selection.levels[:1])
+    pixel = np.asarray(pixel, np.int64)
+    total = np.zeros((len(uv), 3))
+    for s in range(samples):
+        total += shade(select_texel(selection, uv, dx, dy, spmm_random(pixel, s)))
+    return total / samples
+
+
 def run(args):
-    from spmm.core.evaluate import Knobs, evaluate_spmm
+    from spmm.core.evaluate import Knobs
     from spmm.io.packed_reader import load_packed
 
     data, _ = load_packed(args.material)
@@ -87,11 +156,12 @@ def run(args):
         wi = np.array([p["wi"] for p in probes], np.float64)
         wo = np.array([p["wo"] for p in probes], np.float64)
         knobs = Knobs(**_check_knobs(doc.get("knobs", {}), args.probes))
-    except (OSError, ValueError, KeyError, TypeError) as e:
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
         raise SPMMError(
             f"{args.probes}: expected {{'probes': [{{uv, wi, wo}}, …], 'knobs': {{…}}}} ({e})"
         ) from None
     uv, wi, wo = _check_probes(uv, wi, wo, args.probes)
-    values = evaluate_spmm(data, uv, wi, wo, knobs)
-    json.dump({"values": values.tolist()}, sys.stdout)
+    name, samples, pyramid, dx, dy, pixel = _check_filter(doc, probes, args.probes)
+    values = filtered_values(data, uv, wi, wo, knobs, name, samples, pyramid, dx, dy, pixel)
+    json.dump({"values": np.asarray(values).reshape(-1, 3).tolist()}, sys.stdout)
     print()
