@@ -115,7 +115,7 @@ try {
 		);
 		const today = await page.call("benchTime", view.name, "today", o.timeFrames, "direct");
 		const settings = {};
-		for (const key of ["today", "stochastic", "pyramid", "acc16", "acc64"]) {
+		for (const key of ["today", "stochastic", "pyramid", "nearest64", "acc16", "acc64"]) {
 			log(`${view.name}: ${key}`);
 			const r = {
 				psnr: await page.call("benchPsnr", view.name, key),
@@ -143,6 +143,9 @@ try {
 			log("close-up: bilinear-after-shading reference");
 			await page.call("benchReference", view.name, "bilinear", o.referenceSamples);
 			entry.bilinearPsnr = await page.call("benchPsnr", view.name, "acc64", "bilinear");
+			entry.bilinearPsnrOf = {};
+			for (const key of ["today", "nearest64", "acc64"])
+				entry.bilinearPsnrOf[key] = await page.call("benchPsnr", view.name, key, "bilinear");
 		}
 		entry.screenshots = {};
 		for (const key of ["today", "acc64"]) {

@@ -54,7 +54,16 @@ export function filteringReport(doc) {
 			viewTable(view),
 			"",
 		);
-		if (view.bilinearPsnr !== undefined)
+		if (view.bilinearPsnrOf)
+			lines.push(
+				"Against the bilinear-after-shading reference (no blocks): " +
+					Object.entries(view.bilinearPsnrOf)
+						.map(([key, p]) => `${SETTINGS[key].label} ${f1(p)} dB`)
+						.join("; ") +
+					".",
+				"",
+			);
+		else if (view.bilinearPsnr !== undefined)
 			lines.push(`Against the bilinear-after-shading reference, 64 spp: ${f1(view.bilinearPsnr)} dB.`, "");
 		if (view.governor)
 			lines.push(

@@ -10,6 +10,11 @@ export const SETTINGS = {
 		knobs: { filter: "stochastic", pyramid: true },
 		samples: 1,
 	},
+	nearest64: {
+		label: "nearest, accumulated 64 spp (jitter only)",
+		knobs: { filter: "nearest", pyramid: false },
+		samples: 64,
+	},
 	acc16: { label: "accumulated 16 spp", knobs: { filter: "stochastic", pyramid: true }, samples: 16 },
 	acc64: { label: "accumulated 64 spp", knobs: { filter: "stochastic", pyramid: true }, samples: 64 },
 };

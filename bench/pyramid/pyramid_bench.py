@@ -9,7 +9,7 @@ every file it lists except preview.png), with the increase over level 0 alone; t
 level's PSNR against its own box-filtered BTF at the measured and held-out pairs (the fit
 report's "pyramid" list). Issue 13's aims: ≤ +35 % fit time and ≤ +40 % bytes.
 
-    .venv/bin/python bench/pyramid/pyramid_bench.py [--only NAME …] [--json FILE]
+    .venv/bin/python bench/pyramid/pyramid_bench.py [--only NAME …] [--json FILE | --tables FILE]
 """
 
 import argparse
@@ -90,19 +90,24 @@ def _change(base, pyr, key):
 
 def cost_table(results):
     """Per material: fit wall and CPU time and fetched bytes, level 0 alone and with the
-    pyramid, each increase, and the coarse levels' own fit time over level 0's in the pyramid
-    run (the fitter's seconds per level, the same process and moment: the least noisy)."""
+    pyramid, each increase; the pyramid's wall time with its level-0 fit counted at the level-0
+    run's seconds (the same deterministic work, so what differs is the pyramid's own cost: its
+    coarse fits, their reports, the larger archive); and the coarse levels' own fit time over
+    level 0's in the pyramid run (the fitter's seconds per level, the same process)."""
     rows = [
-        "| material | levels | fit wall (s): level 0 alone → pyramid | fit CPU (s): level 0 "
-        "alone → pyramid | levels ≥ 1 / level 0 fit | bytes fetched: level 0 alone → pyramid |",
-        "|---|---|---|---|---|---|",
+        "| material | levels | fit wall (s): level 0 alone → pyramid | the same, level 0's fit "
+        "counted once | fit CPU (s): level 0 alone → pyramid | levels ≥ 1 / level 0 fit "
+        "| bytes fetched: level 0 alone → pyramid |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, r in results.items():
         base, pyr = r["level 0"], r["pyramid"]
         levels = pyr["pyramid"]
         coarse = sum(e["fit_time_s"] for e in levels[1:]) / levels[0]["fit_time_s"]
+        same = pyr["fit_s"] - levels[0]["fit_time_s"] + base["pyramid"][0]["fit_time_s"]
         rows.append(
             f"| {name} | {len(levels)} | {_change(base, pyr, 'fit_s')} "
+            f"| {_change(base, {'fit_s': same}, 'fit_s')} "
             f"| {_change(base, pyr, 'fit_cpu_s')} | {100 * coarse:+.1f} % "
             f"| {_change(base, pyr, 'bytes')} |"
         )
@@ -134,6 +139,7 @@ def parse_args(argv):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--only", nargs="+", choices=tuple(DEMO_MATERIALS), help="these materials")
     p.add_argument("--json", help="also write the figures as JSON here")
+    p.add_argument("--tables", metavar="JSON", help="print the tables of an earlier --json file")
     return p.parse_args(argv)
 
 
@@ -141,8 +147,10 @@ def run(argv=None):
     args = parse_args(argv)
     names = args.only or list(DEMO_MATERIALS)
     results = {}
+    if args.tables:
+        results = json.loads(Path(args.tables).read_text("utf-8"))
     with tempfile.TemporaryDirectory() as tmp:
-        for name in names:
+        for name in [] if args.tables else names:
             print(f"{name} …", file=sys.stderr, flush=True)
             results[name] = measure(name, Path(tmp))
     print("\n".join(cost_table(results)))

@@ -689,6 +689,23 @@ export class Viewer extends EventTarget {
 			this.#schedule();
 		}
 		this.#rendered();
+		if (this.mode === "converged") this.#compileFastTwins();
+	}
+
+	/**
+	 * Compiles the fast twins' programs while the picture is converged and nothing renders, so
+	 * that the governor's first switch to them in the middle of a drag does not stall on shader
+	 * compilation (seconds for five materials on SwiftShader). Programs already compiled are
+	 * found in three's cache: after the first time this costs a scene traversal.
+	 */
+	#compileFastTwins() {
+		if (this.contextLost || this.fastShown) return;
+		this.#showFast(true);
+		try {
+			this.renderer.compile(this.scene, this.camera);
+		} finally {
+			this.#showFast(false);
+		}
 	}
 
 	/**

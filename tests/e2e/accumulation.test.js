@@ -80,6 +80,8 @@ describe("accumulation, the frame governor and the pixel ratio", () => {
 			},
 		],
 		["material edit", () => window.spmmViewer.editMaterial("denim", { roughnessScale: 1.2 })],
+		["material assignment", () => window.spmmViewer.assignMaterial("shoe", "toe-cap", "denim")],
+		["filter knob", () => window.spmmViewer.setMaterialKnobs("denim", { filter: "nearest" })],
 		["knob", () => window.spmmViewer.setKnobs({ maxLobes: 2 })],
 		["size", () => window.spmmViewer.setSize(100, 72)],
 	])("starts again from sample 1 after a %s change", async (_, change) => {

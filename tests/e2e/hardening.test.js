@@ -144,7 +144,9 @@ describe("the viewer under bad data", () => {
 		expect(Math.max(...counts.textures)).toBe(counts.textures[0]); // one material's textures at a time
 		expect(counts.geometries).toBeLessThanOrEqual(2);
 		expect(Math.max(...counts.swaps)).toBe(1); // one slot, one instance
-		expect(counts.programs).toBeLessThanOrEqual(2);
+		// At most 2 SPMM programs, plus the accumulation's 2 (src/viewer/Accumulator.js: the running
+		// mean and the display), which every scene shares.
+		expect(counts.programs).toBeLessThanOrEqual(2 + 2);
 		expect(page.problems).toEqual([]);
 		await page.close();
 	});

@@ -3,7 +3,7 @@
 Every demo material is fitted by the real fitter from the project's own synthetic BTFs: the
 analytic tiny-weave at 16 × 16 texels, and the four procedural presets at 32 × 32 with 8 clusters
 and 2 LPCA components, each with its prefiltered pyramid (fit's default, issue 13), so that the
-five rebuild in a few minutes and ship in about SIZE MB, well under the 30 MB the viewer's demo
+five rebuild in a few minutes and ship in about 6.3 MB, well under the 30 MB the viewer's demo
 may download.
 """
 
