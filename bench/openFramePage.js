@@ -24,12 +24,12 @@ export async function openFramePage(path = "/bench/frame.html") {
 	};
 	try {
 		await server.listen();
-		browser = await launchChromium();
+		browser = await launchChromium({ protocolTimeout: 3_600_000 }); // long reference renders are one call
 		const page = await browser.newPage();
 		const problems = [];
 		page.on("console", (m) => m.type() === "error" && problems.push(m.text()));
 		page.on("pageerror", (e) => problems.push(e.message));
-		page.setDefaultTimeout(600_000);
+		page.setDefaultTimeout(3_600_000);
 		await page.goto(new URL(path, server.resolvedUrls.local[0]).href);
 		await page.waitForFunction(() => window.benchReady === true);
 		const call = async (name, ...args) => {

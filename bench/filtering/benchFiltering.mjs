@@ -16,6 +16,8 @@ const USAGE = `usage: npm run bench:filtering -- [options]
 
   --size WxH          canvas size (default 200x150)
   --reference N       samples a pixel of the references (default 1024)
+  --bilinear-reference N  samples a pixel of the close-up's bilinear reference (default 256;
+                      each costs 4 texel evaluations, and the blend converges faster)
   --flicker-reference N  samples a frame of the reference orbit sequence (default 128)
   --orbit-frames N    frames of each orbit sequence (default 5)
   --time-frames N     frames timed per setting (default 15)
@@ -29,6 +31,7 @@ function parse(argv) {
 		width: 200,
 		height: 150,
 		referenceSamples: 1024,
+		bilinearReferenceSamples: 256,
 		flickerReferenceSamples: 128,
 		orbitFrames: 5,
 		orbitStepDeg: 0.25,
@@ -55,6 +58,7 @@ function parse(argv) {
 				width: 64,
 				height: 48,
 				referenceSamples: 64,
+				bilinearReferenceSamples: 16,
 				flickerReferenceSamples: 16,
 				orbitFrames: 3,
 				timeFrames: 3,
@@ -66,6 +70,7 @@ function parse(argv) {
 			o.width = Number(m[1]);
 			o.height = Number(m[2]);
 		} else if (a === "--reference") o.referenceSamples = Math.round(number(a, next()));
+		else if (a === "--bilinear-reference") o.bilinearReferenceSamples = Math.round(number(a, next()));
 		else if (a === "--flicker-reference") o.flickerReferenceSamples = Math.round(number(a, next()));
 		else if (a === "--orbit-frames") o.orbitFrames = Math.max(2, Math.round(number(a, next())));
 		else if (a === "--time-frames") o.timeFrames = Math.round(number(a, next()));
@@ -141,7 +146,7 @@ try {
 		const entry = { ...view, todayMs: today, referenceFlicker, settings, governor };
 		if (view.name === "close-up") {
 			log("close-up: bilinear-after-shading reference");
-			await page.call("benchReference", view.name, "bilinear", o.referenceSamples);
+			await page.call("benchReference", view.name, "bilinear", o.bilinearReferenceSamples);
 			entry.bilinearPsnr = await page.call("benchPsnr", view.name, "acc64", "bilinear");
 			entry.bilinearPsnrOf = {};
 			for (const key of ["today", "nearest64", "acc64"])

@@ -28,14 +28,15 @@ export function filteringReport(doc) {
 	const lines = [
 		"# Filtering, antialiasing and the frame budget (issue 13)",
 		"",
-		`Made by \`npm run bench:filtering -- --size ${o.width}x${o.height} --reference ${o.referenceSamples}\` ` +
+		`Made by \`npm run bench:filtering -- --size ${o.width}x${o.height} --reference ${o.referenceSamples} ` +
+			`--bilinear-reference ${o.bilinearReferenceSamples}\` ` +
 			`on ${doc.renderer}, ${doc.machine.cpus} CPU cores; ${doc.date}. The demo scene ` +
 			`(public/scenes/demo.json) at ${o.width} × ${o.height}, three views on the ray through the centre of ` +
 			"the demo view (bench/filtering/filteringViews.js).",
 		"",
 		`- **Reference**: ${o.referenceSamples} samples a pixel, jittered over the pixel, each evaluating the ` +
 			"level-0 texel under its exact uv (the nearest filter), accumulated in float. The close-up also has a " +
-			`bilinear-after-shading reference (${o.referenceSamples} samples, each the bilinear blend of the four ` +
+			`bilinear-after-shading reference (${o.bilinearReferenceSamples} samples, each the bilinear blend of the four ` +
 			"level-0 texels' shaded values).",
 		"- **PSNR** is over the pixels the model covers, of the images as displayed (Neutral tone mapping, sRGB), " +
 			"in float, peak 1 (bench/filtering/imageMetrics.js).",

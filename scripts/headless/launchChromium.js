@@ -18,17 +18,21 @@ export const CHROMIUM_ARGS = Object.freeze([
 /**
  * Launches headless Chromium for the render command, the benchmarks and the browser tests.
  *
- * @param {{executablePath?: string, timeout?: number, userDataDir?: string, handleSignals?: boolean}}
+ * @param {{executablePath?: string, timeout?: number, userDataDir?: string, handleSignals?: boolean,
+ *   protocolTimeout?: number}}
  *   [options] - the browser (default findChromium()); puppeteer's launch timeout in ms; the
  *   profile folder (default: one puppeteer makes in the temporary folder and removes on close,
  *   but not when the process is killed); whether puppeteer's own SIGINT, SIGTERM and SIGHUP
- *   handlers close the browser and exit (default true; the render command has its own)
+ *   handlers close the browser and exit (default true; the render command has its own); the
+ *   longest one DevTools call may take in ms (puppeteer's default, 180 s, unless given: a
+ *   benchmark's 1024-sample reference is one call)
  */
 export function launchChromium({
 	executablePath = findChromium(),
 	timeout,
 	userDataDir,
 	handleSignals = true,
+	protocolTimeout,
 } = {}) {
 	return puppeteer.launch({
 		executablePath,
@@ -39,5 +43,6 @@ export function launchChromium({
 		handleSIGINT: handleSignals,
 		handleSIGTERM: handleSignals,
 		handleSIGHUP: handleSignals,
+		...(protocolTimeout ? { protocolTimeout } : {}),
 	});
 }

@@ -99,7 +99,7 @@ def _below_horizon(a):
         ),
         (_non_unit, r"field view_dirs\[3\] has length 1\.01; directions must be unit vectors"),
         (_below_horizon, r"field light_dirs\[2\] = .* is on or below the horizon"),
-        (lambda a: {"format": np.array("spmm-model")}, "field format is 'spmm-model'"),
+        (lambda a: {"format": np.array("spmm-mystery")}, "field format is 'spmm-mystery'"),
     ],
     ids=[
         "NaN direction",
