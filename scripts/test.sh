@@ -40,6 +40,8 @@ layer "browser end-to-end tests (vitest, puppeteer, Chromium + SwiftShader)" vit
 # The benchmark's quick mode, so that it cannot rot: one test, "it ran and wrote its JSON".
 layer "benchmark, quick (npm run bench -- --quick)" bench-quick.xml node bench/bench.mjs --quick \
 	--out test-results/bench-quick --junit test-results/bench-quick.xml
+layer "filtering benchmark, quick (npm run bench:filtering -- --quick)" - \
+	node bench/filtering/benchFiltering.mjs --quick --out test-results/bench-filtering-quick
 
 echo
 [ ${#failed[@]} -eq 0 ] || printf 'failed layers: %s\n' "${failed[*]}"
