@@ -11,6 +11,7 @@ import { join, resolve } from "node:path";
 import { openFramePage } from "../openFramePage.js";
 import { BIOME, REPO } from "../repoPaths.js";
 import { filteringReport } from "./filteringReport.js";
+import { SETTINGS } from "./filteringSettings.js";
 
 const USAGE = `usage: npm run bench:filtering -- [options]
 
@@ -120,14 +121,14 @@ try {
 		);
 		const today = await page.call("benchTime", view.name, "today", o.timeFrames, "direct");
 		const settings = {};
-		for (const key of ["today", "stochastic", "pyramid", "nearest64", "acc16", "acc64"]) {
+		for (const key of ["today", "stochastic", "pyramid", "nearest64", "acc16", "acc64", "acc64level0"]) {
 			log(`${view.name}: ${key}`);
 			const r = {
 				psnr: await page.call("benchPsnr", view.name, key),
 				flicker: await page.call("benchFlicker", view.name, key, o.orbitFrames, o.orbitStepDeg),
 			};
 			if (key === "today") r.frameRatio = 1;
-			else if (!key.startsWith("acc"))
+			else if (SETTINGS[key].samples === 1)
 				r.frameRatio = (await page.call("benchTime", view.name, key, o.timeFrames, "sample")) / today;
 			settings[key] = r;
 		}
@@ -143,7 +144,11 @@ try {
 			flicker: governor.flicker,
 			frameRatio: governor.frameMs / today,
 		};
-		const entry = { ...view, todayMs: today, referenceFlicker, settings, governor };
+		// Today's nearest sample through the accumulation (float target, running mean, display
+		// pass): what the accumulation itself costs a frame, apart from the filter.
+		const accumulatedToday =
+			(await page.call("benchTime", view.name, "today", o.timeFrames, "sample")) / today;
+		const entry = { ...view, todayMs: today, accumulatedToday, referenceFlicker, settings, governor };
 		if (view.name === "close-up") {
 			log("close-up: bilinear-after-shading reference");
 			await page.call("benchReference", view.name, "bilinear", o.bilinearReferenceSamples);

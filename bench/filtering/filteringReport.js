@@ -66,6 +66,12 @@ export function filteringReport(doc) {
 			);
 		else if (view.bilinearPsnr !== undefined)
 			lines.push(`Against the bilinear-after-shading reference, 64 spp: ${f1(view.bilinearPsnr)} dB.`, "");
+		if (view.accumulatedToday !== undefined)
+			lines.push(
+				`Today's nearest sample rendered through the accumulation (float target, running mean, display pass): ` +
+					`${f2(view.accumulatedToday)}× today's direct frame.`,
+				"",
+			);
 		if (view.governor)
 			lines.push(
 				`Governor: render scales ${[...new Set(view.governor.scales)].join(", ")}; ` +

@@ -17,6 +17,11 @@ export const SETTINGS = {
 	},
 	acc16: { label: "accumulated 16 spp", knobs: { filter: "stochastic", pyramid: true }, samples: 16 },
 	acc64: { label: "accumulated 64 spp", knobs: { filter: "stochastic", pyramid: true }, samples: 64 },
+	acc64level0: {
+		label: "accumulated 64 spp, level 0 only (pyramid off)",
+		knobs: { filter: "stochastic", pyramid: false },
+		samples: 64,
+	},
 };
 
 /** The reference's knobs: nearest texel at each sample's exact uv. */
