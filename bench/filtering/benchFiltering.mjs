@@ -204,7 +204,7 @@ doc.aims = aims;
 
 const jsonPath = join(options.out, "filtering.json");
 writeFileSync(jsonPath, `${JSON.stringify(doc, null, 2)}\n`);
-execFileSync(BIOME, ["format", "--write", jsonPath], { stdio: "ignore" });
+execFileSync(BIOME, ["format", "--write", "--no-errors-on-unmatched", jsonPath], { stdio: "ignore" });
 const report = filteringReport(doc);
 writeFileSync(join(options.out, "report.md"), report);
 console.log(report);
