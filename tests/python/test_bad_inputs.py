@@ -279,3 +279,18 @@ def test_eval_refuses_bad_knobs_by_field(packed, tmp_path):
 def test_a_bad_generic_index_is_refused_by_field(tmp_path, edit, message):
     folder = generic_set(tmp_path / "set", edit)
     refused(["info", folder, "--quiet"], rf"btf-images\.json: field {message}")
+
+
+def test_fit_names_the_file_of_a_btf_with_nan_or_negative_values(corpus, tmp_path):
+    _, btf, _ = corpus
+    model = tmp_path / "m.npz"
+    for name, value, message in (
+        ("nan.npz", np.nan, "holds NaN or infinite values"),
+        ("negative.npz", -1.0, "holds negative values"),
+    ):
+        abrdf = np.array(btf["abrdf"], np.float32)
+        abrdf[0, 0, 0, 1] = value
+        path = write_npz(tmp_path / name, btf, abrdf=abrdf)
+        args = ["fit", path, model, "--clusters", "2", "--quiet"]
+        line = refused(args, rf"{name}: view 1 {message}", [model])
+        assert "input:" not in line

@@ -105,7 +105,13 @@ def run(args):
         if not args.quiet:  # a line a level, beside the fitter's progress bars (stderr)
             print(level_line(pyramid_report([fitted])[0]), file=sys.stderr, flush=True)
 
-    fitted = fit_pyramid(btf, options, args.levels, on_level=on_level)
+    try:
+        fitted = fit_pyramid(btf, options, args.levels, on_level=on_level)
+    except SPMMError as error:  # the fitter's checks say "input:"; name the file instead
+        text = str(error)
+        if text.startswith("input: "):
+            raise SPMMError(f"{args.input}: {text.removeprefix('input: ')}") from None
+        raise
     report, texel_error, pair_error = fitted[0].report
     report["pyramid"] = pyramid_report(fitted)
     report["timings_s"]["pyramid_total"] = sum(f.seconds for f in fitted)
