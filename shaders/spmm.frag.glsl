@@ -6,10 +6,23 @@
 // SPMM_FILTER 2 (bilinear) shades the four level-0 texels around the uv and blends them with
 // the bilinear weights: filtering after shading exactly, at 4 texel evaluations a fragment (the
 // benchmark's close-up reference).
+//
+// Relief (issue 14; src/material/spmmDefines.js): with SPMM_PARALLAX the fragment first marches
+// the view ray down the height field to the surface point it shows (parallax_uv; view-dependent
+// displacement, Wang et al. 2003), and every filter picks its texels around that uv; the
+// screen derivatives stay those of vUv (the footprint is the pixel's). With SPMM_SHADOWING each
+// light is multiplied by the horizon visibility of the level-0 texel under that uv (the pixel's
+// surface point decides the shadow, the same for the four texels of the bilinear filter).
 #include "constants.glsl"
 #include "evaluate_spmm.glsl"
 #include "random.glsl"
 #include "texel_select.glsl"
+#if SPMM_PARALLAX
+#include "parallax.glsl"
+#endif
+#if SPMM_SHADOWING
+#include "horizon_visibility.glsl"
+#endif
 
 // GLSL3 ShaderMaterials declare their own output; three's chunks write gl_FragColor.
 layout(location = 0) out highp vec4 pc_fragColor;
@@ -30,16 +43,26 @@ in vec4 vWorldTangent;
 
 // Radiance of atlas texel texel (nearest_texel, select_texel, bilinear_texels) seen from wo
 // (material frame) under every directional light of the scene, whose directions toLocal turns
-// from world into the material frame.
+// from world into the material frame. horizon: the horizon angles (sectors 0-3, 4-7) of the
+// pixel's surface point; with SPMM_SHADOWING each light's spmm_light is multiplied by its
+// horizon_visibility (issue 14), else they are unused. The twin takes them as `horizon`, the
+// (..., 8) angles or None, and multiplies each light's spmm_light by
+// spmm.core.horizon_visibility.horizon_visibility(horizon, wi, the manifest's relief.softness)
+// where the knobs compile shadowing in (value x V).
 // Twin of spmm.core.evaluate.shade_texel.
-vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal) {
+vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal, vec4 horizon[2]) {
 	SPMMFragment f = spmm_prepare_texel(texel, wo);
 	vec3 radiance = vec3(0.0);
 #if NUM_DIR_LIGHTS > 0
 	for (int i = 0; i < NUM_DIR_LIGHTS; i++) {
 		// three gives directions in view space; v * viewMatrix applies the inverse rotation.
 		vec3 toLight = normalize((vec4(directionalLights[i].direction, 0.0) * viewMatrix).xyz);
-		radiance += spmm_light(f, toLocal * toLight) * directionalLights[i].color;
+		vec3 wi = toLocal * toLight;
+		vec3 value = spmm_light(f, wi);
+#if SPMM_SHADOWING
+		value *= horizon_visibility(horizon[0], horizon[1], wi, spmmHorizonSoftness);
+#endif
+		radiance += value * directionalLights[i].color;
 	}
 #endif
 	return radiance;
@@ -51,19 +74,30 @@ void main() {
 	vec3 b = cross(n, t) * vWorldTangent.w;
 	mat3 toLocal = transpose(mat3(t, b, n)); // world -> material frame (x = u, y = v, z = normal)
 	vec3 wo = toLocal * normalize(cameraPosition - vWorldPosition);
+	vec2 uv = vUv;
+#if SPMM_PARALLAX
+	uv = parallax_uv(spmmHeight, vUv, wo, spmmHeightMax, spmmParallaxSteps, spmmParallaxRefinements);
+#endif
+	vec4 horizon[2] = vec4[2](vec4(0.0), vec4(0.0));
+#if SPMM_SHADOWING
+	// The level-0 texel under uv: level 0 lies at (0, 0) of the atlases, the horizon map's size.
+	ivec2 p = nearest_texel(uv).xy;
+	horizon[0] = texelFetch(spmmHorizon, ivec3(p, 0), 0);
+	horizon[1] = texelFetch(spmmHorizon, ivec3(p, 1), 0);
+#endif
 #if SPMM_FILTER == 2
-	BilinearTexels around = bilinear_texels(vUv);
+	BilinearTexels around = bilinear_texels(uv);
 	vec3 radiance = vec3(0.0);
 	for (int k = 0; k < 4; k++) {
 		if (around.weight[k] > 0.0) { // a texel centre, or a non-finite uv: fewer evaluations
-			radiance += around.weight[k] * shade_texel(around.texel[k], wo, toLocal);
+			radiance += around.weight[k] * shade_texel(around.texel[k], wo, toLocal, horizon);
 		}
 	}
 #elif SPMM_FILTER == 1
 	vec4 xi = spmm_random(uvec2(gl_FragCoord.xy), spmmSample);
-	vec3 radiance = shade_texel(select_texel(vUv, dFdx(vUv), dFdy(vUv), xi), wo, toLocal);
+	vec3 radiance = shade_texel(select_texel(uv, dFdx(vUv), dFdy(vUv), xi), wo, toLocal, horizon);
 #else
-	vec3 radiance = shade_texel(nearest_texel(vUv), wo, toLocal);
+	vec3 radiance = shade_texel(nearest_texel(uv), wo, toLocal, horizon);
 #endif
 	gl_FragColor = vec4(radiance, 1.0);
 	#include <tonemapping_fragment>

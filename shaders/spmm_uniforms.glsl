@@ -7,6 +7,12 @@
 #ifndef SPMM_FILTER
 #define SPMM_FILTER 0
 #endif
+#ifndef SPMM_PARALLAX
+#define SPMM_PARALLAX 0
+#endif
+#ifndef SPMM_SHADOWING
+#define SPMM_SHADOWING 0
+#endif
 uniform highp usampler2D spmmTexels; // r: cluster id, g: lobe count
 uniform highp usampler2DArray spmmLobes; // layer j: rgb lobe j's weight as half bits, a: index
 uniform highp sampler2D spmmLobeTable; // 2 texels a lobe: (family, p0..p2), (normal, twist)
@@ -36,3 +42,18 @@ uniform ivec4 spmmLightSections;
 uniform ivec4 spmmViewSections;
 uniform ivec3 spmmLightShape;
 uniform ivec3 spmmViewShape;
+// Relief (issue 14; manifest field relief, src/material/spmmDefines.js): the height field (level
+// 0, heights in level-0 texel widths; shaders/parallax.glsl), its largest height, the march's
+// steps (the knob parallaxSteps) and refinements; the horizon map (level 0, two layers: the
+// horizon angles of sectors 0-3 and 4-7; shaders/horizon_visibility.glsl) and the visibility's
+// softness (radians). Compiled only for the materials that use them.
+#if SPMM_PARALLAX
+uniform highp sampler2D spmmHeight;
+uniform float spmmHeightMax;
+uniform int spmmParallaxSteps;
+uniform int spmmParallaxRefinements;
+#endif
+#if SPMM_SHADOWING
+uniform highp sampler2DArray spmmHorizon;
+uniform float spmmHorizonSoftness;
+#endif

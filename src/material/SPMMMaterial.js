@@ -15,7 +15,14 @@ import { levelUniforms, spmmUniforms } from "./spmmUniforms.js";
  * "balanced", "fast", "lobes"), sets them all; `setKnobs()` or the properties `maxLobes`
  * (1…packed), `residual` ("none" | "mean" | "lpca"), `lpcaComponents` (0…packed), `families`
  * (a subset of the packed ones), `filter` ("stochastic" | "nearest" | "bilinear") and `pyramid`
- * (true | false) change some. Edits are uniforms: `tint`, `roughnessScale`, `residualStrength`.
+ * (true | false) change some, and for a material with relief (issue 14) `parallaxSteps` (0…64;
+ * 0 compiles the march out, another count is a uniform) and `shadowing` (true | false). Edits are
+ * uniforms: `tint`, `roughnessScale`, `residualStrength`.
+ *
+ * Relief (issue 14; manifest field relief): the fragment marches the view ray down the height
+ * field to the surface point it shows (shaders/parallax.glsl) and every filter picks its texels
+ * there; with shadowing each light is multiplied by the horizon map's visibility at that point
+ * (shaders/horizon_visibility.glsl).
  *
  * Texture filtering (issue 13): with the stochastic filter (the default) every fragment reads
  * ONE texel, picked at random from its uv footprint with the filter's weights (bilinear up
@@ -79,13 +86,17 @@ export class SPMMMaterial extends ShaderMaterial {
 	}
 
 	/**
-	 * Sets any of maxLobes, residual, lpcaComponents, families, filter, pyramid; recompiles when
-	 * the defines change.
+	 * Sets any of maxLobes, residual, lpcaComponents, families, filter, pyramid, parallaxSteps,
+	 * shadowing; recompiles when the defines change (the step count is a uniform: only 0 and back
+	 * recompiles).
 	 */
 	setKnobs(knobs) {
-		this._knobs = { ...this._knobs, ...knobs };
+		const merged = { ...this._knobs, ...knobs };
 		const { light, view, manifest } = this.asset;
-		const defines = { ...spmmDefines(manifest, this._knobs).defines, ...directionDefines([light, view]) };
+		const compiled = spmmDefines(manifest, merged); // throws on a bad knob, before any change
+		this._knobs = merged;
+		this.uniforms.spmmParallaxSteps.value = compiled.knobs.parallaxSteps;
+		const defines = { ...compiled.defines, ...directionDefines([light, view]) };
 		if (JSON.stringify(defines) !== JSON.stringify(this.defines)) {
 			// The level arrays hold exactly the SPMM_LEVELS the shader declares.
 			for (const [name, { value }] of Object.entries(levelUniforms(manifest, defines.SPMM_LEVELS))) {
@@ -138,6 +149,20 @@ export class SPMMMaterial extends ShaderMaterial {
 	/** Whether the stochastic filter reads the prefiltered levels (false: level 0 alone). */
 	set pyramid(on) {
 		this.setKnobs({ pyramid: on });
+	}
+	get parallaxSteps() {
+		return this.knobs.parallaxSteps;
+	}
+	/** Steps of the parallax march (0…64, issue 14); 0 compiles it out. 0 without relief. */
+	set parallaxSteps(n) {
+		this.setKnobs({ parallaxSteps: n });
+	}
+	get shadowing() {
+		return this.knobs.shadowing;
+	}
+	/** Whether each light is multiplied by the horizon visibility (false without the horizon map). */
+	set shadowing(on) {
+		this.setKnobs({ shadowing: on });
 	}
 
 	// Edits: uniforms only, so the next frame shows them without a recompile.

@@ -18,6 +18,9 @@ import { TEXTURE_FORMATS, TEXTURE_ROLES } from "./textureFormats.js";
  * render them black without an error. With pyramid levels (manifest field levels) the texels,
  * lobes and lpca textures are atlases of the manifest's textures.texels size, the residual holds
  * every level's layers, and each level's texels are checked against its own clusters and lobes.
+ * The relief's textures (issue 14; manifest field relief) are level 0 alone, texels.width ×
+ * texels.height whatever the pyramid: the height (r16f) with every height finite, ≥ 0 and at
+ * most relief.heightMax (the march starts there and ends at 0), the horizon (rgba16f, 2 layers).
  * Throws an Error naming the file and the field.
  *
  * @param {object} manifest
@@ -64,8 +67,9 @@ export function checkMaterial(manifest, textures, lightCount, viewCount) {
 			);
 		}
 	}
+	checkRelief(manifest, textures, fail);
 	for (const [role, texture] of Object.entries(textures)) {
-		if (!texture || !["rgba16f", "rgb16f"].includes(texture.format)) continue;
+		if (!texture || !["rgba16f", "rgb16f", "r16f"].includes(texture.format)) continue;
 		const bad = firstNonFinite(texture.data);
 		if (bad) {
 			const channels = TEXTURE_FORMATS[texture.format].channels;
@@ -109,5 +113,41 @@ export function checkMaterial(manifest, textures, lightCount, viewCount) {
 		if (!Number.isInteger(family) || family < 0 || family >= LOBE_FAMILIES.length) {
 			fail("lobeTable", `lobe ${j} has family id ${family}`);
 		}
+	}
+}
+
+/** The relief's textures against field relief and the level-0 size (issue 14). */
+function checkRelief(manifest, textures, fail) {
+	const relief = manifest.relief;
+	const { width, height } = manifest.texels;
+	for (const [role, layers, needed] of [
+		["height", 0, Boolean(relief)],
+		["horizon", 2, Boolean(relief?.shadowing)],
+	]) {
+		const texture = textures[role];
+		if (!texture) {
+			if (needed) throw new Error(`field textures/${role}: missing; field relief needs it`);
+			continue;
+		}
+		if (!needed) fail(role, `present, but field relief ${relief ? "has shadowing false" : "is absent"}`);
+		if (texture.format !== TEXTURE_ROLES[role])
+			fail(role, `format ${texture.format}, expected ${TEXTURE_ROLES[role]}`);
+		if (texture.width !== width || texture.height !== height || texture.layers !== layers)
+			fail(
+				role,
+				`${texture.width}×${texture.height} with ${texture.layers} layers, expected level 0's ` +
+					`${width}×${height} with ${layers} (field texels)`,
+			);
+	}
+	const heights = textures.height?.data;
+	for (let i = 0; heights && i < heights.length; i++) {
+		const h = DataUtils.fromHalfFloat(heights[i]);
+		// NaN and infinities are named by the finite check that follows.
+		if (Number.isFinite(h) && (h < 0 || h > relief.heightMax))
+			fail(
+				"height",
+				`texel (${i % width}, ${Math.floor(i / width)}) has height ${h}, outside 0 … ` +
+					`${relief.heightMax} (field relief/heightMax)`,
+			);
 	}
 }

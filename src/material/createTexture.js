@@ -3,6 +3,7 @@ import {
 	DataTexture,
 	HalfFloatType,
 	NearestFilter,
+	RedFormat,
 	RGBAFormat,
 	RGBAIntegerFormat,
 	RGBFormat,
@@ -18,6 +19,7 @@ const GL_FORMATS = {
 	rgba16ui: [RGBAIntegerFormat, UnsignedShortType, "RGBA16UI"],
 	rgba16f: [RGBAFormat, HalfFloatType, "RGBA16F"],
 	rgb16f: [RGBFormat, HalfFloatType, "RGB16F"],
+	r16f: [RedFormat, HalfFloatType, "R16F"],
 };
 
 /**

@@ -1,6 +1,7 @@
 import manifestSchema from "../../schemas/manifest.schema.json" with { type: "json" };
 import { MAX_LOBES_PER_TEXEL } from "./constants.js";
 import { familyDefines } from "./lobeFamilies.js";
+import { DEFAULT_RELIEF_STEPS } from "./validateRelief.js";
 
 /** The residual modes in increasing cost, and the value of SPMM_RESIDUAL_MODE for each. */
 export const RESIDUAL_MODES = Object.freeze({ none: 0, mean: 1, lpca: 2 });
@@ -12,6 +13,9 @@ export const RESIDUAL_MODES = Object.freeze({ none: 0, mean: 1, lpca: 2 });
  * around the uv and blends them (4 texel evaluations a sample, about 4× the cost; a reference).
  */
 export const FILTERS = Object.freeze({ nearest: 0, stochastic: 1, bilinear: 2 });
+
+/** The most march steps the knob parallaxSteps takes (shaders/parallax.glsl's loop bound). */
+export const MAX_PARALLAX_STEPS = 64;
 
 /** The most LPCA components a manifest may hold (schemas/manifest.schema.json). */
 const MAX_LPCA_COMPONENTS = manifestSchema.properties.model.properties.lpcaComponents.maximum;
@@ -38,10 +42,18 @@ export const QUALITY_PRESETS = {
  * in (the manifest's levels with the stochastic filter and pyramid on, else 1). The knob
  * `pyramid` comes back false where the material has one level.
  *
+ * Relief (issue 14; manifest field relief): SPMM_PARALLAX 1 compiles the parallax march of
+ * shaders/parallax.glsl (parallaxSteps steps, a uniform; default the manifest's relief.steps),
+ * SPMM_SHADOWING 1 the horizon visibility of shaders/horizon_visibility.glsl (shadowing; default
+ * relief.shadowing). parallaxSteps 0 is the shader of before issue 14, with neither (shadowing
+ * comes back false: the visibility is of the surface point the march finds, and the model's
+ * numpy twin applies it with the march only). A material without relief clamps them to 0 and
+ * false, one without the horizon map shadowing to false.
+ *
  * @param {object} manifest - a validated manifest (version 2)
  * @param {{maxLobes?: number, residual?: "none"|"mean"|"lpca", lpcaComponents?: number,
  *   families?: string[], filter?: "stochastic"|"nearest"|"bilinear", pyramid?: boolean,
- *   unoptimised?: boolean|number}} [knobs] - families: the subset of the
+ *   parallaxSteps?: number, shadowing?: boolean, unoptimised?: boolean|number}} [knobs] - families: the subset of the
  *   manifest's to keep (all); unoptimised: for `npm run bench` only, the shader without the
  *   optimisations, true or the bit flags of SPMM_UNOPTIMISED (shaders/evaluate_spmm.glsl)
  */
@@ -64,12 +76,15 @@ export function spmmDefines(manifest, knobs = {}) {
 		throw new Error(`pyramid ${knobs.pyramid}: expected true or false`);
 	const levels = manifest.levels?.length ?? 1; // none: one level (src/material/materialLevels.js)
 	const pyramid = (knobs.pyramid ?? true) && levels > 1;
+	const { parallaxSteps, shadowing } = reliefKnobs(manifest, knobs);
 	const defines = {
 		SPMM_MAX_LOBES: maxLobes,
 		SPMM_RESIDUAL_MODE: RESIDUAL_MODES[residual],
 		SPMM_LPCA: lpca,
 		SPMM_FILTER: FILTERS[filter],
 		SPMM_LEVELS: filter === "stochastic" && pyramid ? levels : 1,
+		SPMM_PARALLAX: parallaxSteps > 0 ? 1 : 0,
+		SPMM_SHADOWING: shadowing ? 1 : 0,
 		...familyDefines(families),
 	};
 	if (knobs.unoptimised) {
@@ -78,5 +93,22 @@ export function spmmDefines(manifest, knobs = {}) {
 			throw new Error(`unoptimised ${knobs.unoptimised}: expected true or bit flags 1…7`);
 		defines.SPMM_UNOPTIMISED = flags;
 	}
-	return { knobs: { maxLobes, residual, lpcaComponents: lpca, families, filter, pyramid }, defines };
+	return {
+		knobs: { maxLobes, residual, lpcaComponents: lpca, families, filter, pyramid, parallaxSteps, shadowing },
+		defines,
+	};
+}
+
+/** The relief knobs (issue 14) checked, defaulted and clamped to what the material packs. */
+function reliefKnobs(manifest, knobs) {
+	const steps = knobs.parallaxSteps;
+	if (steps !== undefined && !(Number.isInteger(steps) && steps >= 0 && steps <= MAX_PARALLAX_STEPS))
+		throw new Error(`parallaxSteps ${steps}: expected a whole number from 0 to ${MAX_PARALLAX_STEPS}`);
+	if (knobs.shadowing !== undefined && typeof knobs.shadowing !== "boolean")
+		throw new Error(`shadowing ${knobs.shadowing}: expected true or false`);
+	const relief = manifest.relief;
+	if (!relief) return { parallaxSteps: 0, shadowing: false };
+	const parallaxSteps = steps ?? relief.steps ?? DEFAULT_RELIEF_STEPS;
+	const shadowing = (knobs.shadowing ?? true) && relief.shadowing && parallaxSteps > 0;
+	return { parallaxSteps, shadowing };
 }

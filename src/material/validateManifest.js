@@ -2,6 +2,7 @@ import { Validator } from "@cfworker/json-schema";
 import directionsSchema from "../../schemas/directions.schema.json";
 import manifestSchema from "../../schemas/manifest.schema.json";
 import { MANIFEST_VERSION } from "./constants.js";
+import { validateRelief } from "./validateRelief.js";
 
 // validate* (validateManifest, validateScene, validateArgs): a JSON document against its schema
 // in schemas/, and what the schema cannot say about the document. check* (checkFile,
@@ -28,7 +29,10 @@ function check(kind, document, where) {
 /** The manifest version this viewer reads (docs/format.md; schemas/constants.json). */
 export { MANIFEST_VERSION };
 
-/** Throws an Error naming `where` and the failing field unless `document` is a valid manifest. */
+/**
+ * Throws an Error naming `where` and the failing field unless `document` is a valid manifest:
+ * the schema, then the relief's cross-field rules (src/material/validateRelief.js, issue 14).
+ */
 export function validateManifest(document, where = "manifest") {
 	if (document?.format === "spmm-material" && document.version !== MANIFEST_VERSION) {
 		throw new Error(
@@ -36,7 +40,7 @@ export function validateManifest(document, where = "manifest") {
 				`version ${MANIFEST_VERSION} (re-pack the model with \`spmm pack\`)`,
 		);
 	}
-	return check("manifest", document, where);
+	return validateRelief(check("manifest", document, where), where);
 }
 
 /** Throws an Error naming `where` and the failing field unless `document` is a direction set. */

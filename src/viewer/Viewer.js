@@ -44,8 +44,11 @@ export const MAX_PIXEL_RATIO = 8;
 const NEAR_PLANE_M = Object.freeze({ min: 1e-5, max: 0.01 });
 /** How long after the controls' last "end" the interaction counts as over (a wheel zoom's ticks), in ms. */
 const INTERACTION_TAIL_MS = 150;
-/** The knobs a material keeps under the governor's cheaper preset: how it filters, not what it costs. */
-const FILTER_KNOBS = ["filter", "pyramid"];
+/**
+ * The knobs a material keeps under the governor's cheaper preset: how it filters, not what it
+ * costs, and its relief (issue 14: the surface would jump while dragging without it).
+ */
+const FILTER_KNOBS = ["filter", "pyramid", "parallaxSteps", "shadowing"];
 /** The uniforms of an SPMMMaterial that its fast twin shares (edits, tiling, sample, LOD bias). */
 const SHARED_UNIFORMS = [
 	"spmmTint",

@@ -2,6 +2,7 @@ import { editFields } from "./editFields.js";
 import { filterFields } from "./filterFields.js";
 import { knobFields } from "./knobFields.js";
 import { el, row, section, select } from "./panelElements.js";
+import { reliefFields } from "./reliefFields.js";
 
 /** One loaded material at a time, picked from a list: its knobs and its edits. */
 export function materialSection(viewer, { guard }) {
@@ -17,6 +18,7 @@ export function materialSection(viewer, { guard }) {
 			fields.replaceChildren(
 				knobFields(viewer, current, { guard, onChange: build }),
 				...filterFields(viewer, current, { guard, onChange: build }),
+				...reliefFields(viewer, current, { guard, onChange: build }),
 				editFields(viewer, current),
 			);
 		};

@@ -63,7 +63,9 @@ def run(args):
             btf, model = Path(tmp, "btf.npz"), Path(tmp, "model.npz")
             steps = [
                 ["synth", material, str(btf), "--size", str(size), "--seed", "0", "--quiet"],
-                ["fit", str(btf), str(model), *fit_options, "--seed", "0", "--quiet"],
+                # The demo stays flat (no relief, issue 14) until its goldens are remade with it.
+                ["fit", str(btf), str(model), *fit_options, "--parallax", "off", "--seed", "0"]
+                + ["--quiet"],
                 [
                     "pack",
                     str(model),

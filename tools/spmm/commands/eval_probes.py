@@ -79,6 +79,13 @@ def _check_knobs(knobs, where):
         isinstance(families, list) and all(f in FAMILY_NAMES for f in families)
     ):
         raise bad("families", f"a list of family names ({', '.join(FAMILY_NAMES)})")
+    steps = knobs.get("parallax_steps")
+    if steps is not None and (not isinstance(steps, int) or isinstance(steps, bool)):
+        raise bad("parallax_steps", "an integer 0 … 64, or null for the material's own")
+    if steps is not None and not 0 <= steps <= 64:
+        raise bad("parallax_steps", "an integer 0 … 64, or null for the material's own")
+    if knobs.get("shadowing") not in (None, True, False):
+        raise bad("shadowing", "true, false or null")
     return knobs
 
 
@@ -120,17 +127,21 @@ def _check_filter(doc, probes, where):
 def filtered_values(data, uv, wi, wo, knobs, name, samples=1, pyramid=True, dx=0, dy=0, pixel=0):
     """Radiance (N, 3) at the probes under the filter `name` (FILTERS): the shader's texel choice
     (spmm.core.texel_select) and its shading (spmm.core.evaluate), averaged over the samples."""
-    from spmm.core.evaluate import spmm_light, spmm_prepare_texel
+    from spmm.core.evaluate import relief_uv, relief_visibility, spmm_light, spmm_prepare_texel
     from spmm.core.random import spmm_random
     from spmm.core.texel_select import SelectionData, bilinear_texels, select_texel
 
     def shade(texel):
-        return spmm_light(data, spmm_prepare_texel(data, texel, wo, knobs), wi, knobs)
+        return spmm_light(data, spmm_prepare_texel(data, texel, wo, knobs), wi, knobs) * vis
 
     if name == "nearest":
         from spmm.core.evaluate import evaluate_spmm
 
         return evaluate_spmm(data, uv, wi, wo, knobs)
+    # Relief (issue 14): every filter reads at the marched uv; the pixel's surface point
+    # decides the shadow, the same for the four texels of the bilinear filter.
+    uv = relief_uv(data, uv, wo, knobs)
+    vis = relief_visibility(data, uv, wi, knobs)[..., None]
     selection = SelectionData.of(data.material)
     if name == "bilinear":
         texels, weights = bilinear_texels(selection, uv)

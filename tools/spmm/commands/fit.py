@@ -50,6 +50,23 @@ def add_parser(sub):
         help="pyramid levels to fit, level 0 included (default: all that the size allows, "
         "while width and height stay divisible by 2^(levels − 1); 1: no pyramid)",
     )
+    p.add_argument(
+        "--parallax",
+        choices=("auto", "on", "off"),
+        default="auto",
+        help="estimate a height field from the views, fit the rectified BTF and march the view "
+        "ray at render time (issue 14, docs/parallax.md): auto keeps it when it beats the flat "
+        "table at the held-out pairs by 0.25 dB (default), on keeps it whenever the views "
+        "register, off fits the BTF as it is",
+    )
+    p.add_argument(
+        "--shadowing",
+        choices=("auto", "on", "off"),
+        default="auto",
+        help="with parallax, divide the horizon map's smooth light visibility out of the fit "
+        "and multiply it back at render time: auto (default) keeps it when it gains 0.25 dB "
+        "at the held-out pairs over parallax alone",
+    )
     p.add_argument("--no-refine", action="store_true", help="skip the continuous refinement")
     p.add_argument("--report", help="report folder (default: next to OUT)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -105,8 +122,15 @@ def run(args):
         if not args.quiet:  # a line a level, beside the fitter's progress bars (stderr)
             print(level_line(pyramid_report([fitted])[0]), file=sys.stderr, flush=True)
 
+    from spmm.core.relief_choice import choose_relief
+
+    relief, fit_btf, decision = choose_relief(
+        btf, options.holdout, options.seed, args.parallax, args.shadowing
+    )
+    if not args.quiet:
+        print(f"relief: {decision['reason']}", file=sys.stderr, flush=True)
     try:
-        fitted = fit_pyramid(btf, options, args.levels, on_level=on_level)
+        fitted = fit_pyramid(fit_btf, options, args.levels, on_level=on_level)
     except SPMMError as error:  # the fitter's checks say "input:"; name the file instead
         text = str(error)
         if text.startswith("input: "):
@@ -116,8 +140,15 @@ def run(args):
     report["pyramid"] = pyramid_report(fitted)
     report["timings_s"]["pyramid_total"] = sum(f.seconds for f in fitted)
     report["source"] = btf.meta
+    report["relief"] = decision
+    if relief is not None:
+        from spmm.core.observed_scores import observed_scores
+
+        report["relief"]["observed"] = observed_scores(btf, fitted[0].model, relief, options)
     with atomic_outputs():  # the model and its report appear together or not at all
-        save_spmm_model(args.out, fitted[0].model, report, [f.model for f in fitted[1:]])
+        save_spmm_model(
+            args.out, fitted[0].model, report, [f.model for f in fitted[1:]], relief=relief
+        )
         write_report(folder, report, texel_error, pair_error)
     seconds = report["timings_s"]["pyramid_total"]
     print(f"wrote {args.out} and {folder}/ in {seconds:.1f} s ({len(fitted)} pyramid levels)")

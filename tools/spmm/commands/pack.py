@@ -96,7 +96,7 @@ def _check_report(report, where, path="report"):
 
 
 def run(args):
-    from spmm.io.archives import load_spmm_levels
+    from spmm.io.archives import load_relief, load_spmm_levels
     from spmm.io.output_policy import check_outputs
     from spmm.io.packed_writer import pack
 
@@ -119,6 +119,7 @@ def run(args):
         zstd=args.zstd,
         clamp_half=args.clamp_half,
         levels=models[1:],
+        relief=load_relief(args.model),
     )
     total = sum(f["bytes"] for f in manifest["files"] if f["path"] != "preview.png")
     error = manifest["fit"]["packError"]

@@ -38,6 +38,10 @@ class Knobs:
     roughness_scale: float = 1.0
     residual_strength: float = 1.0
     families: tuple | None = None  # the lobe families turned on (None: all); others give 0
+    # Relief (issue 14): march steps (None: the material's manifest relief.steps; 0: no march)
+    # and the horizon visibility (None: where the material has it).
+    parallax_steps: int | None = None
+    shadowing: bool | None = None
 
 
 @dataclass
@@ -47,6 +51,9 @@ class EvaluationData:
     material: object  # spmm.core.packed_layout.PackedMaterial
     light_triangulation: object
     view_triangulation: object
+    relief: object = None  # spmm.core.relief.Relief of the packed halves, or None
+    relief_steps: int = 0  # the manifest's relief.steps and relief.refinements
+    relief_refinements: int = 0
 
 
 @dataclass(frozen=True)
@@ -252,11 +259,46 @@ def shade_texel(data, texel, wo, lights, knobs=Knobs()):
     return radiance
 
 
+def relief_uv(data, uv, wo, knobs=Knobs()):
+    """The uv every filter reads at (spmm.frag.glsl's main): uv itself, or with relief the
+    surface point of the parallax march (spmm.core.parallax.parallax_uv at the knob's steps,
+    the manifest's refinements, on the packed half heights; issue 14)."""
+    from spmm.core.parallax import parallax_uv
+
+    steps = data.relief_steps if knobs.parallax_steps is None else knobs.parallax_steps
+    if data.relief is None or steps <= 0:
+        return np.asarray(uv, np.float64)
+    uv = np.asarray(uv, np.float64)
+    wo = np.broadcast_to(np.asarray(wo, np.float64), (*uv.shape[:-1], 3))
+    marched = parallax_uv(
+        data.relief.height, uv, wo, data.relief.height_max, steps, data.relief_refinements
+    )
+    return np.asarray(marched, np.float64)
+
+
+def relief_visibility(data, uv, wi, knobs=Knobs()):
+    """(…,) the horizon visibility of wi at the level-0 texel under the (marched) uv, 1 where
+    the material has no shadowing or the knob turns it off (the shader's SPMM_SHADOWING)."""
+    from spmm.core.horizon_visibility import horizon_visibility
+
+    wi = np.asarray(wi, np.float64)
+    relief = data.relief
+    on = knobs.shadowing is not False and relief is not None and relief.horizon is not None
+    steps = data.relief_steps if knobs.parallax_steps is None else knobs.parallax_steps
+    if not on or steps <= 0:  # shadowing needs the march (it is compiled with parallax only)
+        return np.ones(np.broadcast_shapes(np.shape(uv)[:-1], wi.shape[:-1]))
+    y, x = texel_index(uv, relief.height.shape)
+    return np.asarray(horizon_visibility(relief.horizon[y, x], wi, relief.softness), np.float64)
+
+
 def evaluate_spmm(data, uv, wi, wo, knobs=Knobs()):
     """Reflected radiance for unit irradiance (…, 3) at texture coordinates uv (…, 2):
-    spmm_light(spmm_prepare(uv, wo), wi).
+    spmm_light(spmm_prepare(uv', wo), wi) · V at the marched uv' (relief_uv, relief_visibility;
+    uv' = uv without relief).
 
     wi, wo: unit light and view directions (…, 3) in the material frame, pointing away from the
     surface. Clamped at 0; 0 when either direction is at or below the horizon.
     """
-    return spmm_light(data, spmm_prepare(data, uv, wo, knobs), wi, knobs)
+    uv = relief_uv(data, uv, wo, knobs)
+    value = spmm_light(data, spmm_prepare(data, uv, wo, knobs), wi, knobs)
+    return value * relief_visibility(data, uv, wi, knobs)[..., None]

@@ -6,10 +6,16 @@ Held out: the lobes are analytic and are evaluated at the held-out directions di
 residual tables (mean and LPCA basis) are interpolated there from the fit directions with the
 renderer's triangulation (spmm.core.fit_spmm.interpolation_matrix), as at any novel direction.
 PSNR uses the BTF's largest value as the peak. Reconstructions are clamped at 0, as rendered.
+
+The truth column (issue 14): at the same held-out pairs, the raw BTF's own 9-weight
+interpolation from the fit directions (the a_l, a_v of interpolation_matrix applied to the data)
+and its value at the nearest fit pair (spmm.core.baselines), so that each level's held-out PSNR
+reads against what interpolating the table it replaces would give ("gain_over_raw_db").
 """
 
 import numpy as np
 
+from spmm.core.baselines import combine, interpolation_pairs, nearest_pairs
 from spmm.core.spmm_model import FAMILY_NAMES, lobe_sum, lobe_table
 
 HALF = 2  # bytes per packed float: the GPU format stores halfs (Silva et al. 2012, section 3)
@@ -40,6 +46,22 @@ def _stats(sq_sum, count, peak):
     rmse = float(np.sqrt(sq_sum / max(count, 1)))
     psnr = float("inf") if rmse == 0 else float(20 * np.log10(peak / rmse))
     return {"rmse": rmse, "psnr_db": psnr}
+
+
+BASELINES = ("raw_interpolation", "nearest_pair")
+
+
+def held_out_baselines(btf, context, held_pairs):
+    """{baseline: (pair ids (P, k), weights (P, k) float32)} at the held-out pairs (flat l·V + v),
+    from the fit directions only: the 9-weight interpolation and the nearest fit pair."""
+    n_v = len(btf.view_dirs)
+    wi, wo = btf.light_dirs[held_pairs // n_v], btf.view_dirs[held_pairs % n_v]
+    fit_l, fit_v = ~context["hold_light"], ~context["hold_view"]
+    out = {}
+    for name, build in zip(BASELINES, (interpolation_pairs, nearest_pairs), strict=True):
+        ids, weights = build(btf.light_dirs, btf.view_dirs, wi, wo, fit_l, fit_v)
+        out[name] = (ids, weights.astype(np.float32))
+    return out
 
 
 def fit_report(btf, model, context, options, chunk=256):
@@ -73,6 +95,9 @@ def fit_report(btf, model, context, options, chunk=256):
                 mean.reshape(c_count, n_l * n_v, 3)[:, pairs].astype(np.float32),
                 basis.reshape(c_count, k_count, n_l * n_v, 3)[:, :, pairs].astype(np.float32),
             )
+    held_pairs = np.flatnonzero(held)
+    baselines = held_out_baselines(btf, context, held_pairs) if len(held_pairs) else {}
+    baseline_sums = dict.fromkeys(baselines, 0.0)
     peak = 0.0
     sums = {lv: {"fit": np.zeros(c_count), "held": np.zeros(c_count)} for lv in levels}
     texel_error = np.zeros(h * w)
@@ -85,6 +110,9 @@ def fit_report(btf, model, context, options, chunk=256):
         peak = max(peak, float(data.max()))
         c = labels[t]
         value = lobe_sum(model, t, table, np.float32)
+        for name, (ids, weights) in baselines.items():
+            error = combine(data, ids, weights) - data[:, held_pairs]
+            baseline_sums[name] += float(np.square(error).sum(dtype=np.float64))
         for variant, (pairs, mean, basis) in variants.items():
             target = data[:, pairs]
             current = value[:, pairs]
@@ -147,6 +175,14 @@ def fit_report(btf, model, context, options, chunk=256):
                 ],
             }
         report["levels"][level] = entry
+    if baselines:
+        n = len(labels) * len(held_pairs) * 3
+        report["held_out_baselines"] = {k: _stats(v, n, peak) for k, v in baseline_sums.items()}
+        raw = report["held_out_baselines"]["raw_interpolation"]["psnr_db"]
+        for entry in report["levels"].values():
+            gain = entry["held_out"]["psnr_db"] - raw
+            # Both exact (inf dB) has no gain to state: None, written as null.
+            entry["held_out"]["gain_over_raw_db"] = None if np.isnan(gain) else float(gain)
     per_pair = np.sqrt(pair_error / max(h * w * 3, 1)).reshape(n_l, n_v)
     per_pair[~fit.reshape(n_l, n_v)] = np.nan
     return report, texel_error.reshape(h, w), per_pair

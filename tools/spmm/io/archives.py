@@ -181,10 +181,49 @@ def _level_field(level, name):
     return name if level == 0 else f"level{level}_{name}"
 
 
-def save_spmm_model(path, model, report, levels=()):
+def _relief_fields(relief):
+    """Archive fields of a Relief (spmm.core.relief; issue 14): relief_height, and with
+    shadowing relief_horizon and relief_softness. None: no fields (no relief)."""
+    if relief is None:
+        return {}
+    out = {"relief_height": np.asarray(relief.height, np.float32)}
+    if relief.horizon is not None:
+        out["relief_horizon"] = np.asarray(relief.horizon, np.float32)
+        out["relief_softness"] = np.array(float(relief.softness))
+    return out
+
+
+def load_relief(path):
+    """The model's Relief, or None when it has none (fitted flat or before issue 14); the
+    fields are checked against level 0's size and named when wrong."""
+    from spmm.core.relief import Relief
+
+    a = _load(path, SPMM_MODEL_FORMAT)
+    if "relief_height" not in a:
+        return None
+    size = tuple(a["cluster"].shape)
+    height = np.asarray(a["relief_height"])
+    if height.shape != size or height.dtype.kind != "f" or not np.all(np.isfinite(height)):
+        raise SPMMError(
+            f"{path}: field relief_height must be finite floats of the model's {size} texels"
+        )
+    if height.size and height.min() < 0:
+        raise SPMMError(f"{path}: field relief_height holds negative heights ({height.min():g})")
+    horizon = a.get("relief_horizon")
+    softness = 0.1
+    if horizon is not None:
+        if horizon.shape != (*size, 8) or not np.all(np.isfinite(horizon)):
+            raise SPMMError(f"{path}: field relief_horizon must be finite, shape {(*size, 8)}")
+        softness = float(a.get("relief_softness", np.array(0.1)))
+        if not 0 < softness < 1.6:
+            raise SPMMError(f"{path}: field relief_softness {softness} must be in (0, π/2)")
+    return Relief(height.astype(np.float32), None if horizon is None else horizon, softness)
+
+
+def save_spmm_model(path, model, report, levels=(), relief=None):
     """Full-precision SPMM archive (format spmm-model, version MODEL_VERSION): the model
     (level 0) and the coarser levels of its prefiltered pyramid (spmm.core.pyramid), if any,
-    with field pyramid_levels giving their count."""
+    with field pyramid_levels giving their count; and its Relief, if any (load_relief)."""
     from spmm.core.spmm_model import FAMILY_NAMES
 
     models = [model, *levels]
@@ -201,6 +240,7 @@ def save_spmm_model(path, model, report, levels=()):
         report=np.array(json.dumps(report)),
         pyramid_levels=np.array(len(models)),
         **arrays,
+        **_relief_fields(relief),
     )
 
 

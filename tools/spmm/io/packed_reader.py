@@ -17,7 +17,7 @@ from spmm.io.ktx2 import decode_ktx2, describe_ktx2
 from spmm.io.png16 import read_png16
 from spmm.io.schema import validate
 
-DTYPES = {"rg8ui": np.uint8, "rgba16ui": np.uint16, "rgba16f": np.float16, "rgb16f": np.float16}
+DTYPES = {"r16f": np.float16, "rg8ui": np.uint8, "rgba16ui": np.uint16, "rgba16f": np.float16, "rgb16f": np.float16}
 
 
 def _read_manifest(folder):
@@ -174,7 +174,48 @@ def load_packed(folder):
         families=tuple(model["families"]),
         levels=levels,
     )
-    return EvaluationData(packed, light_tri, view_tri), manifest
+    relief, steps, refinements = _relief(folder, manifest, tex, where)
+    data = EvaluationData(packed, light_tri, view_tri, relief, steps, refinements)
+    return data, manifest
+
+
+def _relief(folder, manifest, tex, where):
+    """(Relief of the packed halves or None, steps, refinements): manifest field relief and the
+    height and horizon textures (issue 14, docs/format.md), their agreement checked."""
+    from spmm.core.relief import Relief
+
+    spec = manifest.get("relief")
+    path = folder / "manifest.json"
+    if (spec is None) != ("height" not in tex):
+        raise SPMMError(f"{path}: field relief and texture height must come together")
+    if spec is None:
+        if "horizon" in tex:
+            raise SPMMError(f"{path}: texture horizon without field relief")
+        return None, 0, 0
+    t = manifest["texels"]
+    height = tex["height"]
+    if height.shape != (t["height"], t["width"], 1):
+        raise SPMMError(
+            f"{where['height']}: expected {t['width']}×{t['height']} texels, one channel"
+        )
+    height = height[..., 0].astype(np.float32)
+    if not np.all(np.isfinite(height)) or height.min() < 0:
+        raise SPMMError(f"{where['height']}: heights must be finite and ≥ 0")
+    if float(height.max()) != float(spec["heightMax"]):
+        raise SPMMError(
+            f"{path}: field relief/heightMax is {spec['heightMax']}; the height texture's "
+            f"largest value is {float(height.max())}"
+        )
+    if bool(spec["shadowing"]) != ("horizon" in tex):
+        raise SPMMError(f"{path}: field relief/shadowing and texture horizon disagree")
+    horizon = None
+    if "horizon" in tex:
+        layers = tex["horizon"]
+        if layers.shape != (2, t["height"], t["width"], 4):
+            raise SPMMError(f"{where['horizon']}: expected 2 layers of {t['width']}×{t['height']}")
+        horizon = layers.astype(np.float32).transpose(1, 2, 0, 3).reshape(*height.shape, 8)
+    relief = Relief(height, horizon, float(spec["softness"]))
+    return relief, int(spec["steps"]), int(spec["refinements"])
 
 
 def _levels(path, manifest):

@@ -38,6 +38,13 @@ FILE_STEMS = {
     "lobeTable": "lobe-table",
     "residual": "residual",
     "lpca": "lpca",
+    "height": "height",
+    "horizon": "horizon",
+}
+# The relief's textures (issue 14, docs/parallax.md): level 0 only, with or without a pyramid.
+RELIEF_LAYOUTS = {
+    "height": "texel (x, y): r the height in level-0 texel widths",
+    "horizon": "layer k, texel (x, y): horizon angles (radians) of sectors 4k … 4k + 3",
 }
 LAYOUTS = {
     "texels": "texel (x, y): r cluster id, g lobe count",
@@ -46,6 +53,7 @@ LAYOUTS = {
     "(nx, ny, nz, twist)",
     "residual": "layer c*(1+K)+k, texel (view, light): k = 0 mean residual, k > 0 LPCA basis k",
     "lpca": "layer k / 4, texel (x, y): channel k % 4 holds LPCA coefficient k",
+    **RELIEF_LAYOUTS,
 }
 # With a pyramid (manifest.levels), the same per level (docs/format.md).
 PYRAMID_LAYOUTS = {
@@ -57,7 +65,32 @@ PYRAMID_LAYOUTS = {
     "residual": "layer residualLayer+c*(1+K)+k of each level, texel (view, light): k = 0 mean "
     "residual, k > 0 LPCA basis k",
     "lpca": "atlas of the levels, layer k / 4: channel k % 4 holds LPCA coefficient k",
+    **RELIEF_LAYOUTS,
 }
+
+
+def relief_textures(relief):
+    """{role: (array, layered)} of a Relief (spmm.core.relief): the height as one half channel,
+    and with shadowing the 8 horizon angles as two RGBA half layers (sectors 0–3, 4–7)."""
+    if relief is None:
+        return {}
+    out = {"height": (relief.height.astype(np.float16)[..., None], False)}
+    if relief.horizon is not None:
+        h, w, _ = relief.horizon.shape
+        layers = relief.horizon.astype(np.float16).reshape(h, w, 2, 4).transpose(2, 0, 1, 3)
+        out["horizon"] = (np.ascontiguousarray(layers), True)
+    return out
+
+
+def relief_manifest(relief, steps, refinements):
+    """The manifest's relief field (docs/format.md): heightMax of the heights as packed."""
+    return {
+        "heightMax": float(relief.height.astype(np.float16).max()),
+        "shadowing": relief.horizon is not None,
+        "softness": float(relief.softness),
+        "steps": int(steps),
+        "refinements": int(refinements),
+    }
 
 
 def _textures(packed):
@@ -180,10 +213,14 @@ def pack(
     zstd=False,
     clamp_half=False,
     levels=(),
+    relief=None,
 ):
     """Write the packed material folder; returns the manifest dict. levels: the coarser levels
     of the model's prefiltered pyramid (spmm.io.archives.load_spmm_levels), packed into the
-    atlases beside it (docs/format.md); none gives the one-level layout."""
+    atlases beside it (docs/format.md); none gives the one-level layout. relief: the model's
+    Relief (spmm.io.archives.load_relief), packed as the height and horizon textures."""
+    from spmm.core.relief import DEFAULT_REFINEMENTS, DEFAULT_STEPS
+
     if container not in ("ktx2", "png"):
         raise SPMMError(f"--container: {container!r}; expected ktx2 or png")
     if zstd and container != "ktx2":
@@ -199,7 +236,7 @@ def pack(
     out_dir = Path(out_dir)
     with atomic_directory(out_dir) as tmp:
         textures = {}
-        for role, (array, layered) in _textures(packed).items():
+        for role, (array, layered) in {**_textures(packed), **relief_textures(relief)}.items():
             extension = "ktx2" if container == "ktx2" else "png"
             file = f"{FILE_STEMS[role]}.{extension}"
             if container == "ktx2":
@@ -264,6 +301,8 @@ def pack(
             "generator": {"tool": f"spmm-tools {__version__}", "source": report.get("source", {})},
             "levels": _manifest_levels(report, packed),
         }
+        if relief is not None:
+            manifest["relief"] = relief_manifest(relief, DEFAULT_STEPS, DEFAULT_REFINEMENTS)
         validate(manifest, "manifest", f"{out_dir / 'manifest.json'} (about to be written)")
         (tmp / "manifest.json").write_text(
             json.dumps(manifest, indent=2, allow_nan=False) + "\n", "utf-8"

@@ -10,7 +10,8 @@ from spmm.io.atomic import atomic_directory
 
 def write_report(folder, report, texel_error, pair_error):
     """Write folder/ (atomically): report.json, error-per-texel.png, error-per-direction.png,
-    lobe-count.png, lobe-families.png."""
+    lobe-count.png, lobe-families.png; held-out-vs-baselines.png when the report has
+    held_out_baselines, novel-directions.png when it has novel (issue 14's truth column)."""
     import matplotlib
 
     matplotlib.use("Agg")  # files only, no display
@@ -55,6 +56,68 @@ def write_report(folder, report, texel_error, pair_error):
         fig.savefig(tmp / "lobe-families.png", dpi=110, bbox_inches="tight")
         plt.close(fig)
 
+        if report.get("held_out_baselines"):
+            fig = held_out_plot(plt, report)
+            fig.savefig(tmp / "held-out-vs-baselines.png", dpi=110, bbox_inches="tight")
+            plt.close(fig)
+        if report.get("novel"):
+            fig = novel_plot(plt, report["novel"])
+            fig.savefig(tmp / "novel-directions.png", dpi=110, bbox_inches="tight")
+            plt.close(fig)
+
+
+# Baseline names as the plots and summary lines show them, with their line colours.
+BASELINE_LABELS = {
+    "raw_interpolation": ("raw BTF, 9-weight interpolation", "#8c2a1c"),
+    "nearest_pair": ("nearest measured pair", "#7a7a7a"),
+}
+# An exact value (inf dB) has no bar height: plots cap PSNR here (dB) and say so.
+PLOT_CAP_DB = 80.0
+
+
+def _finite_db(value):
+    if value is None or not np.isfinite(value):
+        return PLOT_CAP_DB
+    return min(float(value), PLOT_CAP_DB)
+
+
+def held_out_plot(plt, report):
+    """Bars: each level's held-out PSNR; horizontal lines: the baselines at the same pairs."""
+    levels = [k for k, v in report["levels"].items() if "held_out" in v]
+    values = [_finite_db(report["levels"][k]["held_out"]["psnr_db"]) for k in levels]
+    fig, ax = plt.subplots(figsize=(max(4.5, 0.55 * len(levels) + 2), 3.5))
+    ax.bar(levels, values, color="#2a5c8c", label="SPMM level")
+    for name, stats in report["held_out_baselines"].items():
+        label, colour = BASELINE_LABELS.get(name, (name, "black"))
+        ax.axhline(_finite_db(stats["psnr_db"]), color=colour, linestyle="--", label=label)
+    ax.set_ylabel("held-out PSNR (dB)")
+    ax.set_title("Held-out pairs: model levels against the raw table")
+    ax.tick_params(axis="x", labelrotation=45)
+    ax.legend(fontsize=7, loc="lower right")
+    return fig
+
+
+def novel_plot(plt, novel):
+    """Grouped bars: per category of novel directions, each predictor's PSNR against the exact
+    values (spmm.core.truth_scores.novel_scores)."""
+    categories = list(novel["categories"])
+    names = list(dict.fromkeys(n for c in categories for n in novel["categories"][c]["scores"]))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.6 * len(categories) + 1.5), 3.5))
+    width = 0.8 / max(len(names), 1)
+    x = np.arange(len(categories))
+    for i, name in enumerate(names):
+        values = [
+            _finite_db(novel["categories"][c]["scores"].get(name, {}).get("psnr_db"))
+            for c in categories
+        ]
+        label, colour = BASELINE_LABELS.get(name, (name, None))
+        ax.bar(x + (i - (len(names) - 1) / 2) * width, values, width, label=label, color=colour)
+    ax.set_xticks(x, [f"{c}\n({novel['categories'][c]['pairs']} pairs)" for c in categories])
+    ax.set_ylabel("PSNR against the exact values (dB)")
+    ax.set_title(f"Novel directions (bars at {PLOT_CAP_DB:.0f} dB: exact)")
+    ax.legend(fontsize=7, loc="lower right")
+    return fig
+
 
 def summary_lines(report):
     """Human-readable lines of a report: one per level, PSNR at measured and held-out pairs."""
@@ -68,16 +131,34 @@ def summary_lines(report):
         measured = entry.get("measured", {}).get("psnr_db", float("nan"))
         held = entry.get("held_out", {}).get("psnr_db", float("nan"))
         megabytes = entry["bytes"] / 1e6
+        gain = entry.get("held_out", {}).get("gain_over_raw_db")
+        versus = "" if gain is None else f" ({gain:+.2f} dB over raw interpolation)"
         lines.append(
             f"  {level:8s} {megabytes:8.3f} MB   measured {measured:6.2f} dB   "
-            f"held out {held:6.2f} dB"
+            f"held out {held:6.2f} dB{versus}"
         )
+    for name, stats in (report.get("held_out_baselines") or {}).items():
+        label = BASELINE_LABELS.get(name, (name,))[0]
+        lines.append(f"  held out, {label}: {stats['psnr_db']:6.2f} dB")
+    lines += novel_lines(report.get("novel"))
     usage = ", ".join(f"{k} {v}" for k, v in report["lobes"]["family_usage"].items())
     lines.append(f"  lobe families used: {usage}")
     pyramid = report.get("pyramid") or []
     if pyramid:
         lines.append(f"  pyramid: {len(pyramid)} levels, each against its box-filtered BTF")
         lines += [f"  {level_line(entry)}" for entry in pyramid]
+    return lines
+
+
+def novel_lines(novel):
+    """Lines of a report's "novel" dict (spmm.core.truth_scores.novel_scores): per category the
+    PSNR of every predictor against the exact values."""
+    if not novel:
+        return []
+    lines = ["  novel directions, PSNR against the exact values:"]
+    for category, entry in novel["categories"].items():
+        scores = "   ".join(f"{n} {s['psnr_db']:6.2f} dB" for n, s in entry["scores"].items())
+        lines.append(f"    {category} ({entry['pairs']} pairs): {scores}")
     return lines
 
 

@@ -14,6 +14,15 @@ BUILDERS = {
 PRESETS = tuple(BUILDERS)
 
 
+def register_builder(name, build):
+    """Add a material builder under `name` beside the presets (not listed in PRESETS), so that a
+    benchmark can render a material of its own with the same renderer (bench/between's
+    independently made basket weave, issue 14); its exact value is then known anywhere too."""
+    if name in PRESETS:
+        raise ValueError(f"{name!r} is a preset; a registered material needs a name of its own")
+    BUILDERS[name] = build
+
+
 def sample_material(name, grid, seed):
     """The preset sampled on a grid × grid lattice, deterministic by seed."""
     coords = np.arange(grid) / grid

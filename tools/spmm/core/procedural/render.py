@@ -3,7 +3,7 @@ SCENES), then per view one march and one vectorised shading of all lights."""
 
 import numpy as np
 
-from spmm.core.procedural.presets import PRESETS
+from spmm.core.procedural.presets import BUILDERS, PRESETS
 from spmm.core.procedural.scene import scene_for
 from spmm.core.procedural.shading import shade_view
 from spmm.core.procedural.vectors import HORIZON, normalise
@@ -11,7 +11,7 @@ from spmm.core.procedural.vectors import HORIZON, normalise
 
 def check_preset(name, size):
     """The size as an int; ValueError for an unknown preset or a size that is not an int >= 1."""
-    if name not in PRESETS:
+    if name not in BUILDERS:  # the presets and any registered material (register_builder)
         raise ValueError(f"unknown procedural preset {name!r}; valid presets: {', '.join(PRESETS)}")
     if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 1:
         raise ValueError(f"size must be an integer >= 1 (texels per side), got {size!r}")

@@ -1,0 +1,171 @@
+"""Between the measured directions (issue 14): the SPMM with and without relief against exact
+values at novel (light, view) pairs, beside the raw BTF's own 9-weight interpolation and the
+nearest measured pair, in the same run.
+
+For every material (the four procedural presets and the independently made basket weave,
+bench/between/basket_weave.py) at every size: the BTF over the Bonn 81 × 81 directions; two fits
+with the project's defaults at level 0 (`--levels 1`: the pyramid does not change level 0):
+"today" (no relief, as before issue 14) and "relief" (height field estimated from the views,
+rectified BTF, parallax forced on, shadowing as the fit's held-out scores decide); then PSNR
+(peak: the BTF's largest value, as the fit report) at every texel centre for 200 novel interior
+pairs (θ ≤ 75°), 50 beyond 75°, 30 near mirror (spmm.core.novel_pairs), and 200 measured pairs,
+against the procedural renderer's exact values. Plus packed bytes and fit times.
+
+Usage: .venv/bin/python bench/between/between_bench.py [--sizes 64,128] [--materials a,b]
+       [--out bench/results/between] [--quick]
+"""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from basket_weave import NAME as BASKET  # noqa: E402
+from basket_weave import build as basket_build  # noqa: E402
+
+from spmm.core.baselines import nearest_pair, raw_interpolation  # noqa: E402
+from spmm.core.btf import BTF  # noqa: E402
+from spmm.core.directions import ubo2003_directions  # noqa: E402
+from spmm.core.fit_report import level_names, packed_bytes  # noqa: E402
+from spmm.core.fit_spmm import FitOptions  # noqa: E402
+from spmm.core.novel_pairs import novel_pairs  # noqa: E402
+from spmm.core.observed_scores import rendered_values  # noqa: E402
+from spmm.core.procedural import PRESETS, render_preset  # noqa: E402
+from spmm.core.procedural.presets import register_builder  # noqa: E402
+from spmm.core.pyramid import fit_pyramid  # noqa: E402
+from spmm.core.relief_choice import choose_relief  # noqa: E402
+from spmm.core.truth_scores import procedural_exact, psnr  # noqa: E402
+
+MEASURED_PAIRS = 200
+CATEGORIES = ("measured", "interior", "beyond_75", "near_mirror")
+
+
+def render_btf(name, size):
+    dirs = ubo2003_directions()
+    abrdf, meta = render_preset(name, size, dirs, dirs, seed=0)
+    return BTF(abrdf, dirs, dirs, meta)
+
+
+def fit(btf, quick, relief_mode):
+    """(model, relief, decision, seconds): a level-0 fit with the defaults (quick: smaller)."""
+    options = FitOptions(progress=False)
+    if quick:
+        options = FitOptions(clusters=4, lpca=2, max_lobes=2, progress=False)
+    start = time.perf_counter()
+    relief, fit_btf, decision = None, btf, {"parallax": False}
+    if relief_mode:
+        relief, fit_btf, decision = choose_relief(btf, options.holdout, options.seed, "on", "auto")
+    fitted = fit_pyramid(fit_btf, options, levels=1)
+    return fitted[0].model, relief, decision, time.perf_counter() - start
+
+
+def pair_sets(btf, seed):
+    sets = novel_pairs(seed=seed)
+    n = len(btf.light_dirs) * len(btf.view_dirs)
+    pairs = np.random.default_rng(seed).choice(n, MEASURED_PAIRS, replace=False)
+    nv = len(btf.view_dirs)
+    sets = {"measured": (btf.light_dirs[pairs // nv], btf.view_dirs[pairs % nv]), **sets}
+    return sets
+
+
+def relief_bytes(model, relief):
+    if relief is None:
+        return 0
+    h, w = model.size
+    return h * w * 2 + (h * w * 8 * 2 if relief.horizon is not None else 0)
+
+
+def run_material(name, size, quick, log):
+    t0 = time.perf_counter()
+    btf = render_btf(name, size)
+    log(f"{name} {size}²: BTF rendered in {time.perf_counter() - t0:.0f} s")
+    today, _, _, today_s = fit(btf, quick, False)
+    log(f"  today's fit {today_s:.0f} s")
+    model, relief, decision, relief_s = fit(btf, quick, True)
+    log(f"  relief fit {relief_s:.0f} s: {decision.get('reason')}")
+    exact_fn = procedural_exact(btf.meta)
+    texels = np.arange(size * size)
+    peak = float(np.max(btf.abrdf))
+    sets = pair_sets(btf, 14)
+    scores = {}
+    for category in CATEGORIES:
+        wi, wo = sets[category]
+        exact = exact_fn(wi, wo)
+        args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
+        predictors = {
+            "spmm_relief": rendered_values(model, relief, texels, btf.size, wi, wo),
+            "spmm_today": rendered_values(today, None, texels, btf.size, wi, wo),
+            "raw_interpolation": raw_interpolation(*args),
+            "nearest_pair": nearest_pair(*args),
+        }
+        scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
+        scores[category]["pairs"] = len(wi)
+    level = level_names(today)[-1]
+    out = {
+        "material": name,
+        "size": size,
+        "scores_db": scores,
+        "bytes": {
+            "today": packed_bytes(today, level),
+            "relief": packed_bytes(model, level) + relief_bytes(model, relief),
+        },
+        "fit_s": {"today": today_s, "relief": relief_s},
+        "relief": {
+            k: v for k, v in decision.items() if k in ("parallax", "shadowing", "softness", "reason")
+        },
+        "height_max_texels": float(relief.height_max) if relief is not None else 0.0,
+        "held_out_proxy_psnr_db": decision.get("held_out_proxy_psnr_db"),
+    }
+    log(f"  {json.dumps(scores)}")
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--sizes", default="64,128")
+    p.add_argument("--materials", default=",".join([*PRESETS, BASKET]))
+    p.add_argument("--basket-sizes", default="32,64", help="sizes of the basket weave")
+    p.add_argument("--out", default=str(ROOT / "bench" / "results" / "between"))
+    p.add_argument("--quick", action="store_true", help="16² wool-knit only, small fits")
+    args = p.parse_args(argv)
+    register_builder(BASKET, basket_build)
+    runs = []
+    if args.quick:
+        runs = [("basket-weave", 16)]
+    else:
+        for name in args.materials.split(","):
+            sizes = args.basket_sizes if name == BASKET else args.sizes
+            runs += [(name, int(s)) for s in sizes.split(",") if s]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results_file = out / "between.json"
+    done = json.loads(results_file.read_text()) if results_file.exists() and not args.quick else []
+    have = {(r["material"], r["size"]) for r in done}
+    start = time.perf_counter()
+
+    def log(text):
+        print(f"[{time.perf_counter() - start:6.0f} s] {text}", flush=True)
+
+    for name, size in runs:
+        if (name, size) in have:
+            log(f"{name} {size}²: already in {results_file.name}, kept")
+            continue
+        done.append(run_material(name, size, args.quick, log))
+        tmp = results_file.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(done, indent=1) + "\n")
+        tmp.replace(results_file)  # a run cut short keeps every finished material
+    from between_report import write_report
+
+    write_report(done, out)
+    log(f"wrote {out}/")
+
+
+if __name__ == "__main__":
+    main()

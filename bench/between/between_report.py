@@ -1,0 +1,125 @@
+"""report.md and plots of bench/between/between_bench.py's results (issue 14)."""
+
+import json
+from pathlib import Path
+
+CATEGORY_NAMES = {
+    "measured": "measured",
+    "interior": "novel ≤ 75°",
+    "beyond_75": "beyond 75°",
+    "near_mirror": "near mirror",
+}
+PREDICTORS = {
+    "spmm_relief": "SPMM full, relief (issue 14)",
+    "spmm_today": "SPMM full, today (no relief)",
+    "raw_interpolation": "raw BTF, 9-weight interpolation",
+    "nearest_pair": "nearest measured pair",
+}
+AIMS = {"interior": 6.0, "beyond_75": 3.0, "near_mirror": 3.0}
+
+
+def _db(value):
+    return "exact" if value == float("inf") else f"{value:.1f}"
+
+
+def table(result):
+    """Markdown table of one material and size, the issue's layout."""
+    cats = list(CATEGORY_NAMES)
+    lines = [
+        "| | " + " | ".join(CATEGORY_NAMES[c] for c in cats) + " |",
+        "|---|" + "---|" * len(cats),
+    ]
+    for key, label in PREDICTORS.items():
+        row = [_db(result["scores_db"][c][key]) for c in cats]
+        lines.append(f"| {label} | " + " | ".join(row) + " |")
+    gain = [
+        result["scores_db"][c]["spmm_relief"] - result["scores_db"][c]["raw_interpolation"]
+        for c in cats[1:]
+    ]
+    lines.append("| relief − raw interpolation | – | " + " | ".join(f"{g:+.1f}" for g in gain) + " |")
+    return "\n".join(lines)
+
+
+def aims(results):
+    """Lines: each aim of the issue, met or not, per material and size."""
+    out = []
+    for r in results:
+        s = r["scores_db"]
+        parts = []
+        for c, need in AIMS.items():
+            gain = s[c]["spmm_relief"] - s[c]["raw_interpolation"]
+            parts.append(f"{CATEGORY_NAMES[c]} {gain:+.1f} dB (aim +{need:g}: "
+                         f"{'met' if gain >= need else 'not met'})")
+        loss = s["measured"]["spmm_today"] - s["measured"]["spmm_relief"]
+        parts.append(f"measured {s['measured']['spmm_relief']:.1f} dB, {loss:+.1f} dB below "
+                     f"today (aim ≤ 0.5: {'met' if loss <= 0.5 else 'not met'})")
+        size = r["bytes"]["relief"] / r["bytes"]["today"] - 1
+        fit = r["fit_s"]["relief"] / r["fit_s"]["today"]
+        parts.append(f"bytes {size:+.1%} (aim ≤ +10 %), fit time {fit:.2f}× (aim ≤ 1.5×)")
+        out.append(f"- **{r['material']} {r['size']}²**: " + "; ".join(parts))
+    return out
+
+
+def plot(results, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    cats = list(CATEGORY_NAMES)[1:]
+    fig, axes = plt.subplots(1, len(cats), figsize=(4.2 * len(cats), 0.35 * len(results) + 2.4),
+                             sharey=True)
+    labels = [f"{r['material']} {r['size']}²" for r in results]
+    y = np.arange(len(results))
+    colours = {"spmm_relief": "#8c2a1c", "spmm_today": "#d98c5f", "raw_interpolation": "#2a5c8c",
+               "nearest_pair": "#9bb7d4"}
+    for ax, c in zip(axes, cats, strict=True):
+        for k, (key, colour) in enumerate(colours.items()):
+            values = [r["scores_db"][c][key] for r in results]
+            ax.barh(y + (k - 1.5) * 0.2, values, 0.2, color=colour, label=PREDICTORS[key])
+        ax.set_title(CATEGORY_NAMES[c])
+        ax.set_xlabel("PSNR against exact values (dB)")
+        lo = min(min(r["scores_db"][c][key] for key in colours) for r in results)
+        ax.set_xlim(max(0, lo - 3), None)
+    axes[0].set_yticks(y, labels)
+    axes[0].invert_yaxis()
+    axes[-1].legend(loc="lower right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(results, out):
+    out = Path(out)
+    plot(results, out / "novel-directions.png")
+    parts = [
+        "# Between the measured directions (issue 14)",
+        "",
+        "`npm run bench:between` (bench/between/between_bench.py): PSNR against the procedural",
+        "renderer's exact values at every texel centre, peak the BTF's largest value; 200",
+        "measured pairs, 200 novel pairs inside 75°, 50 beyond, 30 near mirror",
+        "(spmm.core.novel_pairs, seed 14). Fits: the defaults at level 0 (`--levels 1`).",
+        "",
+        "![PSNR per category](novel-directions.png)",
+        "",
+        "## Aims",
+        "",
+        *aims(results),
+        "",
+    ]
+    for r in results:
+        d = r["relief"]
+        parts += [
+            f"## {r['material']}, {r['size']}² texels",
+            "",
+            table(r),
+            "",
+            f"Relief: {d.get('reason')}; height max {r['height_max_texels']:.2f} texels; "
+            f"bytes {r['bytes']['today']:,} → {r['bytes']['relief']:,}; fit "
+            f"{r['fit_s']['today']:.0f} s → {r['fit_s']['relief']:.0f} s. Held-out proxy "
+            f"(table interpolation, spmm.core.relief_choice): "
+            f"`{json.dumps(r['held_out_proxy_psnr_db'])}`.",
+            "",
+        ]
+    (out / "report.md").write_text("\n".join(parts) + "\n", "utf-8")

@@ -1,0 +1,126 @@
+"""Relief through the command line (issue 14, docs/parallax.md): `spmm fit --parallax` and
+`--shadowing`, the decision in the report, the archive fields, the packed height and horizon
+textures read back exactly as halves, the numpy evaluator's march and visibility on them, and a
+BTF whose views do not register (noise) fitted flat with the reason, not failed."""
+
+import json
+
+import numpy as np
+import pytest
+
+from spmm.cli import main
+from spmm.core.btf import BTF
+from spmm.core.evaluate import Knobs, evaluate_spmm, spmm_light, spmm_prepare
+from spmm.core.parallax import parallax_uv
+from spmm.io.archives import load_relief, save_btf
+from spmm.io.packed_reader import load_packed
+
+FIT = ["--clusters", "2", "--lpca", "1", "--max-lobes", "2", "--no-refine", "--levels", "1"]
+
+
+@pytest.fixture(scope="module")
+def relief_fit(tmp_path_factory):
+    """corduroy at 16² (ridges 2 texels tall at the top of its range), fitted with parallax and
+    shadowing forced on, and packed."""
+    root = tmp_path_factory.mktemp("relief")
+    btf, model, packed = root / "c.npz", root / "m.npz", root / "packed"
+    assert main(["synth", "corduroy", str(btf), "--size", "16", "--seed", "0", "--quiet"]) == 0
+    argv = ["fit", str(btf), str(model), *FIT, "--parallax", "on", "--shadowing", "on"]
+    assert main([*argv, "--quiet"]) == 0
+    assert main(["pack", str(model), str(packed), "--quality", "full"]) == 0
+    return root, model, packed
+
+
+def test_the_report_records_the_decision_and_observed_figures(relief_fit):
+    root, model, _ = relief_fit
+    report = json.loads((root / "m.report" / "report.json").read_text())
+    relief = report["relief"]
+    assert relief["parallax"] and relief["shadowing"]
+    assert relief["height"]["registered"]
+    assert relief["modes"] == ["on", "on"]
+    observed = relief["observed"]
+    for name in ("measured", "held_out", "held_out_raw_interpolation", "held_out_nearest_pair"):
+        assert np.isfinite(observed[name]["psnr_db"]) and observed[name]["psnr_db"] > 10
+    scores = relief["held_out_proxy_psnr_db"]
+    assert set(scores) == {"flat", "parallax", "shadowing"}
+
+
+def test_the_archive_holds_the_relief(relief_fit):
+    _, model, _ = relief_fit
+    relief = load_relief(model)
+    assert relief.height.shape == (16, 16) and relief.height.min() == 0
+    assert relief.horizon.shape == (16, 16, 8) and 0 < relief.softness < 1
+
+
+def test_the_packed_relief_reads_back_as_its_halves(relief_fit):
+    _, model, packed = relief_fit
+    relief = load_relief(model)
+    data, manifest = load_packed(packed)
+    spec = manifest["relief"]
+    assert spec["shadowing"] is True and spec["steps"] == 8 and spec["refinements"] == 4
+    np.testing.assert_array_equal(data.relief.height, relief.height.astype(np.float16))
+    np.testing.assert_array_equal(data.relief.horizon, relief.horizon.astype(np.float16))
+    assert spec["heightMax"] == float(data.relief.height.max())
+    assert manifest["textures"]["height"]["format"] == "r16f"
+    assert manifest["textures"]["horizon"]["layers"] == 2
+
+
+def test_the_evaluator_marches_and_shadows_as_specified(relief_fit):
+    """evaluate_spmm with relief = the flat evaluation at the marched uv times the visibility
+    at the level-0 texel there; parallax_steps 0 is the flat evaluation itself."""
+    from spmm.core.horizon_visibility import horizon_visibility
+
+    _, _, packed = relief_fit
+    data, _ = load_packed(packed)
+    rng = np.random.default_rng(3)
+    n = 64
+    uv = rng.random((n, 2))
+    wo = np.array([0.6, 0.2, 0.0]) + np.array([0, 0, 0.5])
+    wo = np.broadcast_to(wo / np.linalg.norm(wo), (n, 3))
+    wi = np.broadcast_to(np.array([-0.7, 0.1, 0.7]) / np.linalg.norm([-0.7, 0.1, 0.7]), (n, 3))
+    off = Knobs(parallax_steps=0)
+    flat = evaluate_spmm(data, uv, wi, wo, off)
+    np.testing.assert_array_equal(flat, spmm_light(data, spmm_prepare(data, uv, wo, off), wi, off))
+    marched = np.asarray(
+        parallax_uv(data.relief.height, uv, wo, data.relief.height_max, 8, 4), np.float64
+    )
+    assert np.abs(marched - uv).max() > 1 / 16  # the ridges move the surface point
+    f = marched - np.floor(marched)
+    y, x = (f[:, 1] * 16).astype(int), (f[:, 0] * 16).astype(int)
+    vis = horizon_visibility(data.relief.horizon[y, x], wi, data.relief.softness)
+    expected = spmm_light(data, spmm_prepare(data, marched, wo), wi) * vis[:, None]
+    np.testing.assert_allclose(evaluate_spmm(data, uv, wi, wo), expected, rtol=0, atol=1e-12)
+    no_shadow = evaluate_spmm(data, uv, wi, wo, Knobs(shadowing=False))
+    np.testing.assert_allclose(no_shadow * vis[:, None], expected, rtol=0, atol=1e-12)
+
+
+def test_noise_is_fitted_flat_with_the_reason(tmp_path, bonn):
+    """A BTF of noise does not register: the fit reports that and fits without relief (the
+    issue's bad input), with no NaN anywhere."""
+    rng = np.random.default_rng(0)
+    abrdf = rng.random((8, 8, len(bonn), len(bonn), 3)).astype(np.float32)
+    path, model = tmp_path / "noise.npz", tmp_path / "m.npz"
+    save_btf(path, BTF(abrdf, bonn, bonn, {"source": "noise"}))
+    assert main(["fit", str(path), str(model), *FIT, "--parallax", "on", "--quiet"]) == 0
+    report = json.loads((tmp_path / "m.report" / "report.json").read_text())
+    assert report["relief"]["parallax"] is False
+    assert report["relief"]["reason"].startswith("height 0: ")
+    assert report["relief"]["height"]["registered"] is False
+    assert load_relief(model) is None
+    full = report["levels"][list(report["levels"])[-1]]
+    assert np.isfinite(full["measured"]["psnr_db"])
+
+
+def test_off_skips_the_estimate(tmp_path, bonn):
+    rng = np.random.default_rng(1)
+    abrdf = rng.random((4, 4, len(bonn), len(bonn), 3)).astype(np.float32)
+    path, model = tmp_path / "b.npz", tmp_path / "m.npz"
+    save_btf(path, BTF(abrdf, bonn, bonn, {"source": "noise"}))
+    assert main(["fit", str(path), str(model), *FIT, "--parallax", "off", "--quiet"]) == 0
+    report = json.loads((tmp_path / "m.report" / "report.json").read_text())
+    assert report["relief"] == {
+        "parallax": False,
+        "shadowing": False,
+        "modes": ["off", "auto"],
+        "reason": "--parallax off",
+    }
