@@ -37,7 +37,6 @@ def build(rng, x, y):
     gx, gy = x * yarns, y * yarns
     cell = (np.floor(gx / 2) + np.floor(gy / 2)).astype(np.intp) % 2
     along_x = smoothstep(0.0, 1.0, np.abs(((gy / 2) % 1.0) - 0.5) * 2.0)
-    along_y = smoothstep(0.0, 1.0, np.abs(((gx / 2) % 1.0) - 0.5) * 2.0)
     warp_up = np.where(cell == 0, 1.0 - 0.6 * along_x, 0.4 + 0.6 * along_x)
     weft_up = 1.4 - warp_up
     tone = 1.0 + 0.1 * value_noise(rng.random((6, yarns)), np.floor(gx) / yarns, y)

@@ -101,6 +101,9 @@ def run_material(name, size, quick, log):
         args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
         predictors = {
             "spmm_relief": rendered_values(model, relief, texels, btf.size, wi, wo),
+            "spmm_relief_bilinear": rendered_values(
+                model, relief, texels, btf.size, wi, wo, "bilinear"
+            ),
             "spmm_today": rendered_values(today, None, texels, btf.size, wi, wo),
             "raw_interpolation": raw_interpolation(*args),
             "nearest_pair": nearest_pair(*args),
@@ -118,7 +121,9 @@ def run_material(name, size, quick, log):
         },
         "fit_s": {"today": today_s, "relief": relief_s},
         "relief": {
-            k: v for k, v in decision.items() if k in ("parallax", "shadowing", "softness", "reason")
+            k: v
+            for k, v in decision.items()
+            if k in ("parallax", "shadowing", "softness", "reason")
         },
         "height_max_texels": float(relief.height_max) if relief is not None else 0.0,
         "held_out_proxy_psnr_db": decision.get("held_out_proxy_psnr_db"),

@@ -10,7 +10,8 @@ CATEGORY_NAMES = {
     "near_mirror": "near mirror",
 }
 PREDICTORS = {
-    "spmm_relief": "SPMM full, relief (issue 14)",
+    "spmm_relief": "SPMM full, relief (issue 14), nearest texel",
+    "spmm_relief_bilinear": "SPMM full, relief, bilinear after shading",
     "spmm_today": "SPMM full, today (no relief)",
     "raw_interpolation": "raw BTF, 9-weight interpolation",
     "nearest_pair": "nearest measured pair",
@@ -36,7 +37,9 @@ def table(result):
         result["scores_db"][c]["spmm_relief"] - result["scores_db"][c]["raw_interpolation"]
         for c in cats[1:]
     ]
-    lines.append("| relief − raw interpolation | – | " + " | ".join(f"{g:+.1f}" for g in gain) + " |")
+    lines.append(
+        "| relief − raw interpolation | – | " + " | ".join(f"{g:+.1f}" for g in gain) + " |"
+    )
     return "\n".join(lines)
 
 
@@ -48,11 +51,15 @@ def aims(results):
         parts = []
         for c, need in AIMS.items():
             gain = s[c]["spmm_relief"] - s[c]["raw_interpolation"]
-            parts.append(f"{CATEGORY_NAMES[c]} {gain:+.1f} dB (aim +{need:g}: "
-                         f"{'met' if gain >= need else 'not met'})")
+            parts.append(
+                f"{CATEGORY_NAMES[c]} {gain:+.1f} dB (aim +{need:g}: "
+                f"{'met' if gain >= need else 'not met'})"
+            )
         loss = s["measured"]["spmm_today"] - s["measured"]["spmm_relief"]
-        parts.append(f"measured {s['measured']['spmm_relief']:.1f} dB, {loss:+.1f} dB below "
-                     f"today (aim ≤ 0.5: {'met' if loss <= 0.5 else 'not met'})")
+        parts.append(
+            f"measured {s['measured']['spmm_relief']:.1f} dB, {loss:+.1f} dB below "
+            f"today (aim ≤ 0.5: {'met' if loss <= 0.5 else 'not met'})"
+        )
         size = r["bytes"]["relief"] / r["bytes"]["today"] - 1
         fit = r["fit_s"]["relief"] / r["fit_s"]["today"]
         parts.append(f"bytes {size:+.1%} (aim ≤ +10 %), fit time {fit:.2f}× (aim ≤ 1.5×)")
@@ -68,16 +75,22 @@ def plot(results, path):
     import numpy as np
 
     cats = list(CATEGORY_NAMES)[1:]
-    fig, axes = plt.subplots(1, len(cats), figsize=(4.2 * len(cats), 0.35 * len(results) + 2.4),
-                             sharey=True)
+    fig, axes = plt.subplots(
+        1, len(cats), figsize=(4.2 * len(cats), 0.35 * len(results) + 2.4), sharey=True
+    )
     labels = [f"{r['material']} {r['size']}²" for r in results]
     y = np.arange(len(results))
-    colours = {"spmm_relief": "#8c2a1c", "spmm_today": "#d98c5f", "raw_interpolation": "#2a5c8c",
-               "nearest_pair": "#9bb7d4"}
+    colours = {
+        "spmm_relief": "#8c2a1c",
+        "spmm_relief_bilinear": "#c0392b",
+        "spmm_today": "#d98c5f",
+        "raw_interpolation": "#2a5c8c",
+        "nearest_pair": "#9bb7d4",
+    }
     for ax, c in zip(axes, cats, strict=True):
         for k, (key, colour) in enumerate(colours.items()):
             values = [r["scores_db"][c][key] for r in results]
-            ax.barh(y + (k - 1.5) * 0.2, values, 0.2, color=colour, label=PREDICTORS[key])
+            ax.barh(y + (k - 2) * 0.16, values, 0.16, color=colour, label=PREDICTORS[key])
         ax.set_title(CATEGORY_NAMES[c])
         ax.set_xlabel("PSNR against exact values (dB)")
         lo = min(min(r["scores_db"][c][key] for key in colours) for r in results)

@@ -108,6 +108,7 @@ describe("the parallax march and the horizon term on the GPU against numpy", () 
 		const byKind = {};
 		let worstSaturated = 0;
 		let worstRamp = 0;
+		const bySoftness = {};
 		const failures = [];
 		for (let i = 0; i < n; i++) {
 			const got = gpu[i * 4];
@@ -119,6 +120,8 @@ describe("the parallax march and the horizon term on the GPU against numpy", () 
 			if (ref.value[i] === 1) kind.lit++;
 			if (ref.value[i] === 0) kind.shadowed++;
 			kind.worst = Math.max(kind.worst, error);
+			const softness = ref.inputs[i][11];
+			bySoftness[softness] = Math.max(bySoftness[softness] ?? 0, error);
 			if (ref.slope[i] === 0) worstSaturated = Math.max(worstSaturated, error);
 			else worstRamp = Math.max(worstRamp, error / bound);
 			if (!(error <= bound)) failures.push(`probe ${i} (${ref.kind[i]}): ${got} against ${ref.value[i]}`);
@@ -127,7 +130,8 @@ describe("the parallax march and the horizon term on the GPU against numpy", () 
 		}
 		console.log(
 			`horizon_visibility: ${n} probes, largest error where saturated ${worstSaturated.toExponential(2)}, ` +
-				`in the smoothstep ${worstRamp.toFixed(3)} of its bound; ${JSON.stringify(byKind)}`,
+				`in the smoothstep ${worstRamp.toFixed(3)} of its bound; largest by softness ${JSON.stringify(bySoftness)}; ` +
+				JSON.stringify(byKind),
 		);
 		expect(failures.slice(0, 10)).toEqual([]);
 		// Not vacuous: lit, shadowed and in-between probes, and the edge itself is probed.

@@ -181,12 +181,15 @@ def test_fit_and_report_through_the_command_line(known, tmp_path, capsys):
     assert names == [
         "error-per-direction.png",
         "error-per-texel.png",
+        "held-out-vs-baselines.png",  # the truth column (issue 14)
         "lobe-count.png",
         "lobe-families.png",
         "report.json",
     ]
     report = json.loads((folder / "report.json").read_text())
     assert report["levels"]["lpca1"]["measured"]["psnr_db"] > 30
+    assert set(report["held_out_baselines"]) == {"raw_interpolation", "nearest_pair"}
+    assert "raw BTF, 9-weight interpolation" in out
     assert main(["report", str(model)]) == 0
     assert "measured" in capsys.readouterr().out
     assert main(["pack", str(model), str(tmp_path / "packed"), "--quality", "high"]) == 0

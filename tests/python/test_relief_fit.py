@@ -32,7 +32,7 @@ def relief_fit(tmp_path_factory):
 
 
 def test_the_report_records_the_decision_and_observed_figures(relief_fit):
-    root, model, _ = relief_fit
+    root, _, _ = relief_fit
     report = json.loads((root / "m.report" / "report.json").read_text())
     relief = report["relief"]
     assert relief["parallax"] and relief["shadowing"]

@@ -3,7 +3,7 @@ import { mkdtempSync, readdirSync, readFileSync, rmSync } from "node:fs";
 import { createServer } from "node:http";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
-import { DataArrayTexture, DataTexture } from "three";
+import { DataArrayTexture, DataTexture, DataUtils } from "three";
 import { afterAll, beforeAll, describe, expect, it } from "vitest";
 import { decodeTexture } from "../../src/material/decodeTexture.js";
 import { SPMMLoader } from "../../src/material/SPMMLoader.js";
@@ -180,6 +180,77 @@ describe("SPMMLoader", () => {
 		const bytes = new Uint8Array(m.buffers["texels.ktx2"]);
 		bytes[bytes.length - 2] = 9; // the last texel's cluster id, of 2 clusters
 		await expect(parse(m)).rejects.toThrow("texels.ktx2: texel 35 has cluster 9 of 2");
+	});
+});
+
+describe("SPMMLoader, relief (issue 14)", () => {
+	it("parses the height as an R16F texture and the horizon map as two RGBA16F layers", async () => {
+		const asset = await parse(folder("relief"));
+		const { height, horizon } = asset.textures;
+		expect(height).toBeInstanceOf(DataTexture);
+		expect(height.internalFormat).toBe("R16F");
+		expect([height.image.width, height.image.height]).toEqual([6, 6]);
+		expect(horizon).toBeInstanceOf(DataArrayTexture);
+		expect(horizon.internalFormat).toBe("RGBA16F");
+		expect([horizon.image.width, horizon.image.height, horizon.image.depth]).toEqual([6, 6, 2]);
+		// heightMax is the packed heights' largest, and the lowest is 0 (the reference plane).
+		const heights = Array.from(height.image.data, (h) => DataUtils.fromHalfFloat(h));
+		expect(Math.max(...heights)).toBe(asset.manifest.relief.heightMax);
+		expect(Math.min(...heights)).toBe(0);
+		asset.dispose();
+	});
+
+	it("reads the same heights and horizon angles from KTX2 and 16-bit PNG", async () => {
+		const decoded = {};
+		for (const name of ["relief", "relief-png"]) {
+			const { manifest, buffers } = folder(name);
+			decoded[name] = {};
+			for (const role of ["height", "horizon"]) {
+				decoded[name][role] = await decodeTexture(
+					manifest.textures[role],
+					buffers[manifest.textures[role].file],
+				);
+			}
+		}
+		for (const role of ["height", "horizon"]) {
+			expect(decoded["relief-png"][role].data).toEqual(decoded.relief[role].data);
+		}
+	});
+
+	const halfAt = (m, file, texel, half) => {
+		const bytes = new Uint8Array(m.buffers[file]);
+		const level = Number(new DataView(m.buffers[file]).getBigUint64(LEVEL_OFFSET, true));
+		bytes[level + 2 * texel] = half & 0xff;
+		bytes[level + 2 * texel + 1] = half >> 8;
+	};
+	it.each([
+		[
+			"a height above relief.heightMax",
+			(m) => (m.manifest.relief.heightMax = 1),
+			"height.ktx2: texel (0, 0) has height",
+		],
+		[
+			"a negative height",
+			(m) => halfAt(m, "height.ktx2", 7, 0xbc00),
+			"height.ktx2: texel (1, 1) has height -1",
+		],
+		["a NaN height", (m) => halfAt(m, "height.ktx2", 7, 0x7e00), "height.ktx2: texture height: value 7"],
+		[
+			"a NaN horizon angle",
+			(m) => halfAt(m, "horizon.ktx2", 9, 0x7e00),
+			"horizon.ktx2: texture horizon: value 9",
+		],
+		["the height without relief", (m) => delete m.manifest.relief, "field relief: missing"],
+		[
+			"the horizon without shadowing",
+			(m) => (m.manifest.relief.shadowing = false),
+			"field relief/shadowing: false",
+		],
+		["a height of another size", (m) => (m.manifest.textures.height.width = 5), "field textures/height: 5×6"],
+	])("refuses %s with an error that names the file or field", async (_, mutate, message) => {
+		const m = folder("relief");
+		mutate(m);
+		await expect(parse(m)).rejects.toThrow(message);
 	});
 });
 

@@ -55,6 +55,8 @@ describe("knobs and edits", () => {
 			families: ["lambertian", "ward"],
 			filter: ["nearest", "stochastic", "bilinear"],
 			levels: 1,
+			parallaxSteps: 0,
+			shadowing: false,
 		});
 		const packed = manifest({ residual: "mean", lpcaComponents: 0, families: ["ward", "lambertian"] });
 		expect(knobLimits(packed)).toMatchObject({
@@ -71,7 +73,8 @@ describe("knobs and edits", () => {
 			residual: "lpca",
 			lpcaComponents: 0,
 		});
-		const filters = { filter: "stochastic", pyramid: false }; // the defaults; one level
+		// The defaults: one level, no relief.
+		const filters = { filter: "stochastic", pyramid: false, parallaxSteps: 0, shadowing: false };
 		expect(effectiveKnobs(manifest(), "full")).toEqual({
 			maxLobes: 3,
 			residual: "lpca",
@@ -189,6 +192,92 @@ describe("knobs and edits", () => {
 				filter: ["nearest", "stochastic", "bilinear"],
 				levels: 5,
 			});
+		});
+	});
+
+	describe("the relief knobs (issue 14)", () => {
+		const relief = (fields, shadowing = true) => ({
+			...manifest(),
+			relief: { heightMax: 2.5, shadowing, softness: 0.1, ...fields },
+		});
+		const defines = (m, knobs) => {
+			const { SPMM_PARALLAX, SPMM_SHADOWING } = spmmDefines(m, knobs).defines;
+			return { SPMM_PARALLAX, SPMM_SHADOWING };
+		};
+		const relieved = (m, knobs) => {
+			const { parallaxSteps, shadowing } = spmmDefines(m, knobs).knobs;
+			return { parallaxSteps, shadowing };
+		};
+
+		it("default to the manifest's steps and its shadowing", () => {
+			expect(relieved(relief({ steps: 12 }))).toEqual({ parallaxSteps: 12, shadowing: true });
+			expect(defines(relief({ steps: 12 }))).toEqual({ SPMM_PARALLAX: 1, SPMM_SHADOWING: 1 });
+			expect(relieved(relief({ steps: 12 }, false))).toEqual({ parallaxSteps: 12, shadowing: false });
+			expect(defines(relief({ steps: 12 }, false))).toEqual({ SPMM_PARALLAX: 1, SPMM_SHADOWING: 0 });
+			// relief.steps absent: the default the manifest schema states.
+			const schema = JSON.parse(readFileSync("schemas/manifest.schema.json", "utf8"));
+			const stated = Number(/absent: (\d+)/.exec(schema.properties.relief.properties.steps.description)[1]);
+			expect(relieved(relief({})).parallaxSteps).toBe(stated);
+		});
+
+		it("compile today's shader without relief, whatever the knobs say", () => {
+			for (const knobs of [{}, { parallaxSteps: 16, shadowing: true }]) {
+				expect(relieved(manifest(), knobs)).toEqual({ parallaxSteps: 0, shadowing: false });
+				expect(defines(manifest(), knobs)).toEqual({ SPMM_PARALLAX: 0, SPMM_SHADOWING: 0 });
+			}
+		});
+
+		it("compile neither the march nor the shadowing at 0 steps", () => {
+			expect(relieved(relief({ steps: 8 }), { parallaxSteps: 0, shadowing: true })).toEqual({
+				parallaxSteps: 0,
+				shadowing: false,
+			});
+			expect(defines(relief({ steps: 8 }), { parallaxSteps: 0 })).toEqual({
+				SPMM_PARALLAX: 0,
+				SPMM_SHADOWING: 0,
+			});
+		});
+
+		it("take any step count from 0 to the shader's loop bound, and shadowing off or on", () => {
+			const source = readFileSync("shaders/parallax.glsl", "utf8");
+			const bound = Number(/#define SPMM_PARALLAX_MAX_STEPS (\d+)/.exec(source)[1]);
+			expect(sceneSchema.definitions.knobs.properties.parallaxSteps.maximum).toBe(bound);
+			expect(knobLimits(relief({})).parallaxSteps).toBe(bound);
+			for (const steps of [1, 3, bound]) {
+				expect(relieved(relief({ steps: 8 }), { parallaxSteps: steps }).parallaxSteps).toBe(steps);
+			}
+			expect(defines(relief({}), { shadowing: false })).toEqual({ SPMM_PARALLAX: 1, SPMM_SHADOWING: 0 });
+			// No horizon map: shadowing stays off.
+			expect(defines(relief({}, false), { shadowing: true })).toEqual({
+				SPMM_PARALLAX: 1,
+				SPMM_SHADOWING: 0,
+			});
+		});
+
+		it("keep their values under every preset", () => {
+			for (const preset of PRESET_NAMES) {
+				expect(effectiveKnobs(relief({ steps: 8 }), preset, { parallaxSteps: 5 }), preset).toMatchObject({
+					parallaxSteps: 5,
+					shadowing: true,
+				});
+			}
+		});
+
+		it("refuse a step count that is not a whole number in range, and a shadowing that is not a boolean", () => {
+			for (const steps of [-1, 2.5, 65, "8", Number.NaN]) {
+				expect(() => spmmDefines(relief({}), { parallaxSteps: steps }), String(steps)).toThrow(
+					`parallaxSteps ${steps}: expected a whole number from 0 to 64`,
+				);
+			}
+			// Refused for a material without relief too: the knob is wrong, not clamped.
+			expect(() => spmmDefines(manifest(), { parallaxSteps: 99 })).toThrow("parallaxSteps 99");
+			expect(() => spmmDefines(relief({}), { shadowing: 1 })).toThrow("shadowing 1: expected true or false");
+		});
+
+		it("are limited by the material's relief and horizon map", () => {
+			expect(knobLimits(relief({}))).toMatchObject({ parallaxSteps: 64, shadowing: true });
+			expect(knobLimits(relief({}, false))).toMatchObject({ parallaxSteps: 64, shadowing: false });
+			expect(knobLimits(manifest())).toMatchObject({ parallaxSteps: 0, shadowing: false });
 		});
 	});
 });

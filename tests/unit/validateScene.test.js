@@ -104,6 +104,26 @@ describe("validateKnobs", () => {
 		);
 		expect(() => validateKnobs("full", "setKnobs")).toThrow(/^setKnobs: /);
 	});
+
+	it("accepts the relief knobs of issue 14 on a material and the scene, within their range", () => {
+		const s = scene();
+		s.knobs = { parallaxSteps: 0 };
+		s.materials[0].knobs = { parallaxSteps: 64, shadowing: false };
+		expect(validateScene(s)).toBe(s);
+		for (const [knobs, field] of [
+			[{ parallaxSteps: 65 }, "parallaxSteps"],
+			[{ parallaxSteps: -1 }, "parallaxSteps"],
+			[{ parallaxSteps: 2.5 }, "parallaxSteps"],
+			[{ shadowing: "yes" }, "shadowing"],
+		]) {
+			expect(() => validateKnobs(knobs, "setKnobs"), JSON.stringify(knobs)).toThrow(
+				`setKnobs: field ${field}: `,
+			);
+			const bad = scene();
+			bad.materials[0].knobs = knobs;
+			expect(() => validateScene(bad, "s.json")).toThrow(`s.json: field materials/0/knobs/${field}: `);
+		}
+	});
 });
 
 describe("upgradeScene", () => {

@@ -71,10 +71,21 @@ def nearest_pairs(light_dirs, view_dirs, wi, wo, light_fit=None, view_fit=None):
 
 
 def combine(block, ids, weights):
-    """Σ_k weights[n, k] · block[t, ids[n, k]] (T, N, 3) of values block (T, P, 3) in memory."""
-    out = np.zeros((block.shape[0], ids.shape[0], 3), np.result_type(block, weights))
-    for k in range(ids.shape[1]):
-        out += weights[None, :, k, None] * block[:, ids[:, k]]
+    """Σ_k weights[n, k] · block[t, ids[n, k]] (T, N, 3) of values block (T, P, 3) in memory.
+
+    Zero weights are skipped: at a pair whose light (or view) is a measured direction only 3 of
+    the 9 weights are non-zero (direction_ids gives it (1, 0, 0)), and most held-out pairs of
+    the fit report are such pairs, so this reads about a third of the values."""
+    order = np.argsort(weights == 0, axis=1, kind="stable")  # non-zero weights first
+    ids = np.take_along_axis(ids, order, axis=1)
+    weights = np.take_along_axis(weights, order, axis=1)
+    out = weights[None, :, 0, None] * block[:, ids[:, 0]]
+    for k in range(1, ids.shape[1]):
+        rows = np.flatnonzero(weights[:, k] != 0)
+        if len(rows) == len(ids):
+            out += weights[None, :, k, None] * block[:, ids[:, k]]
+        elif len(rows):
+            out[:, rows] += weights[None, rows, k, None] * block[:, ids[rows, k]]
     return out
 
 

@@ -5,10 +5,14 @@ Ruiters and Klein 2009 and the view-dependent displacement of Wang et al. 2003).
 A view wo sees, at reference-plane texel s − h(s)·t(wo), the surface point s (t(wo) = (wo.x/wo.z,
 wo.y/wo.z) texels per texel of height), so with the right h every view's image resampled at
 s − h(s)·t matches the top view's. Per view one grey image (RGB and the lights within 60° of the
-normal averaged, normalised to zero mean and unit std because shading changes with the view).
-h minimises
+normal averaged). h minimises
 
-    E(h) = Σ_v w_v · mean_s (I_v(s − h(s)·t_v) − I_ref(s − h(s)·t_ref))² + λ · mean_s |∇h(s)|²
+    E(h) = Σ_v w_v · mean_s (Ĩ_v(s − h(s)·t_v) − Ĩ_ref(s − h(s)·t_ref))² + λ·mean_s |∇h(s)|²
+           + μ·mean_s h(s)²
+
+where Ĩ is a warped image normalised to zero mean and unit std over the texels (shading changes
+with the view, and an unnormalised warp could lower E by blurring rather than aligning) and the
+small μ (ANCHOR) keeps h near 0 wherever the views leave it free.
 
 by Gauss–Newton: the data term's Hessian is diagonal (h(s) moves only texel s's samples), the
 prior a periodic 5-point Laplacian, so each step is one sparse SPD solve (scipy.sparse). Coarse
@@ -30,7 +34,6 @@ from spmm.errors import SPMMError
 
 LIGHT_CONE_DEG = 60.0  # lights averaged into the grey image: within this angle of the normal
 GRAZING_POWER = 2.0  # view weight wo.z**GRAZING_POWER: grazing images are the most distorted
-SMOOTH_SIGMA = 1.0  # texels: the Gaussian each level's images are blurred with (see smooth)
 COARSEST_SIDE = 8  # the pyramid stops before a side would fall below this many texels
 ITERATIONS_PER_LEVEL = 6  # Gauss–Newton steps per pyramid level
 BACKTRACKS = 4  # step halvings tried before a level gives up on a step
@@ -40,8 +43,9 @@ DEFAULT_SMOOTHNESS = 0.05  # λ: weight of mean |∇h|² against the mean square
 # rather than drifting, and the Gauss–Newton system is positive definite.
 ANCHOR = 1e-3
 # The registration is accepted only if it brings the data term below this fraction of its value
-# at h = 0. Independent noise views reach 0.98–1.0 (they cannot be registered), the synthetic
-# and procedural materials of tests/python/test_height_estimate.py 0.1–0.6 (docs/parallax.md).
+# at h = 0. Measured (docs/parallax.md): independent noise views 0.96–0.98, the synthetic
+# parallax BTF of the tests 0.01, the procedural presets 0.1–0.5 at 32² and 128²; leather at 32²
+# (0.4 texels of relief) 0.94, refused.
 REGISTER_RATIO = 0.9
 AGREE_ALREADY = 1e-3  # a data term below this at h = 0: the views agree, nothing to register
 MIN_STD = 1e-6  # a view whose grey image varies less than this (relative) carries no texture
@@ -100,7 +104,7 @@ def check_btf(btf):
 def grey_views(abrdf, lights):
     """(V, H, W) float64: per view the mean over RGB and over the lights within LIGHT_CONE_DEG of
     the normal (all lights above the horizon if none is). Read in blocks of rows, so a
-    memory-mapped BTF is never held whole; non-finite values count as 0."""
+    memory-mapped BTF is never held whole; a texel with a non-finite value counts as 0."""
     rows, cols, n_l, n_v, _ = abrdf.shape
     cone = lights[:, 2] >= math.cos(math.radians(LIGHT_CONE_DEG))
     if not cone.any():
@@ -112,9 +116,10 @@ def grey_views(abrdf, lights):
     row_bytes = cols * n_l * n_v * 3 * np.dtype(abrdf.dtype).itemsize
     step = max(1, BLOCK_BYTES // max(row_bytes, 1))
     for r0 in range(0, rows, step):
-        block = np.asarray(abrdf[r0 : r0 + step], dtype=np.float32)[:, :, chosen]
-        block = np.where(np.isfinite(block), block, 0.0)
-        grey[:, r0 : r0 + step] = np.moveaxis(block.mean(axis=(2, 4), dtype=np.float64), -1, 0)
+        block = np.asarray(abrdf[r0 : r0 + step])[:, :, chosen]  # one copy, the file's dtype
+        sums = block.sum(axis=2, dtype=np.float32).sum(axis=-1, dtype=np.float64)
+        grey[:, r0 : r0 + step] = np.moveaxis(sums, -1, 0) / (3 * len(chosen))
+    grey[~np.isfinite(grey)] = 0.0
     return grey
 
 
@@ -144,22 +149,6 @@ def level_count(rows, cols, levels):
     if isinstance(levels, bool) or not isinstance(levels, int | np.integer) or levels < 1:
         raise SPMMError(f"estimate_height: levels must be an integer >= 1, got {levels!r}")
     return min(int(levels), most)
-
-
-def smooth(images, sigma):
-    """(…, H, W) images blurred by a periodic Gaussian of sigma texels (through the FFT), then
-    renormalised per image. Band-limiting the images makes the bilinear resampling of the warp
-    nearly exact: unsmoothed, a fractional shift alone blurs a view and lowers its residual
-    against the reference, which fits noise (a half-texel shift of white noise cuts the residual
-    by 3/8) and pulls the height toward whatever blurs most."""
-    if sigma <= 0:
-        return images
-    r, c = images.shape[-2:]
-    ky = np.fft.fftfreq(r)[:, None]
-    kx = np.fft.rfftfreq(c)[None, :]
-    gain = np.exp(-2.0 * (math.pi * sigma) ** 2 * (kx * kx + ky * ky))
-    out = np.fft.irfft2(np.fft.rfft2(images) * gain, s=(r, c))
-    return normalise(out)[0]
 
 
 def box_down(images):
@@ -207,7 +196,6 @@ class Level:
     """Images, gradients and view shifts of one pyramid level; evaluates E and its GN terms."""
 
     def __init__(self, images, shifts, weights, ref, smoothness):
-        images = smooth(images, SMOOTH_SIGMA)
         self.images = images  # (V, H, W)
         self.rows, self.cols = images.shape[1:]
         gy = 0.5 * (np.roll(images, -1, axis=1) - np.roll(images, 1, axis=1))
@@ -237,7 +225,9 @@ class Level:
         warped reference (and the GN diagonal and gradient when asked). Normalising the warped
         image keeps a warp from lowering the residual by blurring or stretching a view (which
         lowers its variance) rather than by aligning it: for views that do not register
-        (noise) the residual stays 2 whatever h is."""
+        (noise) the residual stays near 2 whatever h is. Unnormalised, a half-texel shift of
+        white noise alone cuts its residual by 3/8, and the estimate drifts to whatever blurs
+        most (measured: noise "registered" at 0.79 of the flat residual)."""
         ref, ref_d = self.warped(h, self.ref)
         total = 0.0
         diag = np.zeros_like(h)

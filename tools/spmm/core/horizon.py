@@ -1,6 +1,6 @@
-"""The horizon map of a height field and the smooth visibility it gives a light (issue 14,
-"mesoscale shadowing"; horizon maps after Max 1988, "Horizon mapping: shadows for bump-mapped
-surfaces").
+"""The horizon map of a height field (issue 14, "mesoscale shadowing"; horizon maps after Max
+1988, "Horizon mapping: shadows for bump-mapped surfaces"). The visibility of a light against it
+is spmm.core.horizon_visibility.
 
 Sector j looks along azimuth φ_j = 2πj/8 (from +u toward +v). Its value is the elevation of the
 highest point seen along that azimuth, α_j = atan(max(0, max over d = 1 … D of
@@ -72,36 +72,3 @@ def horizon_map(height, sectors=SECTORS, max_distance=None):
             np.maximum(best, (shifted(h, d * dx, d * dy) - h) / d, out=best)
         out[:, :, j] = np.arctan(best)
     return out
-
-
-def horizon_visibility(alpha, wi, softness):
-    """Smooth visibility (…) of light direction wi (…, 3) above horizon angles alpha (…, 8):
-    0 below the macro horizon (wi.z <= 0); else the horizon angle α interpolated between the two
-    sectors around the light's azimuth, compared with the light's elevation β through a
-    smoothstep of half-width max(softness, 10⁻⁴) radians. float32 arithmetic, as the GPU does.
-
-    Twin of the GLSL horizon_visibility (conventions of issue 14)."""
-    f32 = np.float32
-    alpha = np.asarray(alpha, dtype=f32)
-    wi = np.asarray(wi, dtype=f32)
-    if alpha.shape[-1] != SECTORS:
-        raise SPMMError(f"horizon_visibility: alpha has shape {alpha.shape}, expected (…, 8)")
-    if wi.shape[-1] != 3:
-        raise SPMMError(f"horizon_visibility: wi has shape {wi.shape}, expected (…, 3)")
-    two_pi = f32(2.0 * math.pi)
-    phi = np.arctan2(wi[..., 1], wi[..., 0]).astype(f32)
-    phi = np.where(phi < 0, phi + two_pi, phi).astype(f32)
-    f = (phi / (two_pi / f32(SECTORS))).astype(f32)
-    base = np.floor(f)
-    a = (f - base).astype(f32)
-    j0 = np.mod(base.astype(np.int64), SECTORS)
-    j1 = np.mod(j0 + 1, SECTORS)
-    a0 = np.take_along_axis(alpha, j0[..., None], axis=-1)[..., 0]
-    a1 = np.take_along_axis(alpha, j1[..., None], axis=-1)[..., 0]
-    horizon = ((f32(1) - a) * a0 + a * a1).astype(f32)
-    length_xy = np.sqrt(wi[..., 0] * wi[..., 0] + wi[..., 1] * wi[..., 1]).astype(f32)
-    beta = np.arctan2(wi[..., 2], length_xy).astype(f32)
-    s = np.maximum(f32(softness), f32(1e-4))
-    t = np.clip((beta - horizon + s) / (f32(2) * s), f32(0), f32(1)).astype(f32)
-    v = (t * t * (f32(3) - f32(2) * t)).astype(f32)
-    return np.where(wi[..., 2] <= 0, f32(0), v).astype(f32)

@@ -31,10 +31,27 @@ def restrict_directions(model, light_mask, view_mask):
     )
 
 
-def rendered_values(model, relief, texels, size, wi, wo):
+def bilinear_stencil(uv, size):
+    """(flat indices (4, N), weights (4, N)) of the bilinear blend between texel centres at uv
+    (N, 2), wrapping (the filter bilinear's bilinear_texels at level 0)."""
+    h, w = size
+    gx = (np.asarray(uv[:, 0]) % 1.0) * w - 0.5
+    gy = (np.asarray(uv[:, 1]) % 1.0) * h - 0.5
+    x0, y0 = np.floor(gx), np.floor(gy)
+    fx, fy = gx - x0, gy - y0
+    x0, y0 = x0.astype(np.int64) % w, y0.astype(np.int64) % h
+    x1, y1 = (x0 + 1) % w, (y0 + 1) % h
+    index = np.stack([y0 * w + x0, y0 * w + x1, y1 * w + x0, y1 * w + x1])
+    weight = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
+    return index, weight
+
+
+def rendered_values(model, relief, texels, size, wi, wo, filter="nearest"):
     """(T, N, 3) the model as rendered at the texel centres `texels` (T,) for pairs (N, 3):
-    each pixel marches to its surface point (relief None: stays), reads the nearest texel and,
-    with shadowing, is multiplied by the visibility of wi there."""
+    each pixel marches to its surface point (relief None: stays), reads the nearest texel there
+    (filter "bilinear": blends the four around it after shading, what the stochastic filter
+    converges to up close) and, with shadowing, is multiplied by the visibility of wi at the
+    nearest texel."""
     from spmm.core.model_at import evaluate_model, model_triangulations
 
     uv0 = texel_centres(size)[texels]
@@ -45,14 +62,22 @@ def rendered_values(model, relief, texels, size, wi, wo):
         t = nearest_index(s, size)
         a = np.broadcast_to(wi[k], (len(t), 3))
         b = np.broadcast_to(wo[k], (len(t), 3))
-        value = evaluate_model(model, t, a, b, triangulations=tri)
+        if filter == "bilinear":
+            index, weight = bilinear_stencil(s, size)
+            value = sum(
+                weight[j, :, None] * evaluate_model(model, index[j], a, b, triangulations=tri)
+                for j in range(4)
+            )
+        else:
+            value = evaluate_model(model, t, a, b, triangulations=tri)
         out[:, k] = value * visibility(relief, t, a)[:, None]
     return out
 
 
 def _psnr(prediction, target, peak):
-    rmse = float(np.sqrt(np.mean(np.square(prediction - target))))
-    return {"rmse": rmse, "psnr_db": float("inf") if rmse == 0 else float(20 * np.log10(peak / rmse))}
+    from spmm.core.truth_scores import psnr, rmse
+
+    return {"rmse": rmse(prediction, target), "psnr_db": psnr(prediction, target, peak)}
 
 
 def observed_scores(btf, model, relief, options):

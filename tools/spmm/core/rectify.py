@@ -60,10 +60,18 @@ def sample_wrap(image, rows, cols):
     dtype = image.dtype if image.dtype.kind == "f" else np.float64
     fx = fx.astype(dtype).reshape(fx.shape + trailing)
     fy = fy.astype(dtype).reshape(fy.shape + trailing)
-    a, b, c, d = (flat[i] for i in index)
-    top = a + fx * (b - a)
-    bottom = c + fx * (d - c)
-    return top + fy * (bottom - top)
+    a, b, c, d = (np.take(flat, i, axis=0) for i in index)
+    # a + fx·(b − a), in place (the BTF's views are large): exact a where fx = 0
+    b -= a
+    b *= fx
+    b += a
+    d -= c
+    d *= fx
+    d += c
+    d -= b
+    d *= fy
+    d += b
+    return d
 
 
 def check_height(height, size, where="rectify"):

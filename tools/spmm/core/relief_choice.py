@@ -32,6 +32,7 @@ from spmm.core.relief import (
     texel_centres,
     visibility,
 )
+from spmm.core.truth_scores import psnr as _psnr
 from spmm.errors import SPMMError
 
 MIN_GAIN_DB = 0.25  # a variant must beat the simpler one by this much at held-out pairs
@@ -39,11 +40,6 @@ SOFTNESS_CANDIDATES = (0.05, 0.1, 0.2)  # radians: the visibility's half width
 SAMPLE_TEXELS = 4096
 SAMPLE_PAIRS = 384
 MODES = ("auto", "on", "off")
-
-
-def _psnr(prediction, target, peak):
-    rmse = float(np.sqrt(np.mean(np.square(prediction - target))))
-    return float("inf") if rmse == 0 else float(20 * np.log10(peak / rmse))
 
 
 def _weights(dirs, fit_mask, rows):
@@ -97,9 +93,6 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
     view_w = _weights(btf.view_dirs, fit_v, vi)
     uv0 = texel_centres(btf.size)[texels]
     peak = float(np.max(btf.abrdf))
-    vis_table = None
-    if relief.horizon is not None:
-        vis_table = {s: None for s in softness}
     targets, flat, par = [], [], []
     shadow = {s: [] for s in softness}
     for k in range(len(li)):
@@ -110,7 +103,7 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
         s = surface_points(relief, uv0, btf.view_dirs[vi[k]])
         t = nearest_index(s, btf.size)
         par.append(_interpolate(rect, t, light, view))
-        if vis_table is not None:
+        if relief.horizon is not None:
             for soft in softness:
                 shadow[soft].append((t, light, view, li[k]))
     target = np.stack(targets)

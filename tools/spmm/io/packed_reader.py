@@ -17,7 +17,13 @@ from spmm.io.ktx2 import decode_ktx2, describe_ktx2
 from spmm.io.png16 import read_png16
 from spmm.io.schema import validate
 
-DTYPES = {"r16f": np.float16, "rg8ui": np.uint8, "rgba16ui": np.uint16, "rgba16f": np.float16, "rgb16f": np.float16}
+DTYPES = {
+    "r16f": np.float16,
+    "rg8ui": np.uint8,
+    "rgba16ui": np.uint16,
+    "rgba16f": np.float16,
+    "rgb16f": np.float16,
+}
 
 
 def _read_manifest(folder):
