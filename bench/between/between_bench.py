@@ -75,6 +75,80 @@ def pair_sets(btf, seed):
     return sets
 
 
+def true_height(btf):
+    """The procedural material's own height at the texel centres, in texel widths, min 0: the
+    oracle that separates the height estimate's error from the design's limit."""
+    from spmm.core.procedural.ray_march import texel_points
+    from spmm.core.procedural.scene import build_scene
+
+    meta = btf.meta
+    scene = build_scene(meta["preset"], meta["size"], meta["seed"], btf.light_dirs[:1], False)
+    x, y = texel_points(meta["size"])
+    h = scene.height_at(x, y).reshape(btf.size) * meta["size"]
+    return (h - h.min()).astype(np.float32)
+
+
+def table_values(table, relief, size, light_dirs, view_dirs, wi, wo, shadow_vis=None):
+    """(T, N, 3) a (rectified) table read as an SPMM's residual would be: march (relief None:
+    stay), nearest texel, the renderer's 9-weight interpolation over all measured directions;
+    with shadow_vis (T, L) the table is divided by it (at most 1/floor) and the visibility of
+    the pair's light multiplies the result."""
+    from spmm.core.baselines import interpolation_pairs
+    from spmm.core.relief import SHADOW_FLOOR, nearest_index, surface_points, texel_centres
+    from spmm.core.relief import visibility as relief_visibility
+
+    n = size[0] * size[1]
+    flat = table.reshape(n, len(light_dirs) * len(view_dirs), 3)
+    ids, weights = interpolation_pairs(light_dirs, view_dirs, wi, wo)
+    uv0 = texel_centres(size)
+    out = np.empty((n, len(wi), 3))
+    for k in range(len(wi)):
+        t = nearest_index(surface_points(relief, uv0, wo[k]), size)
+        value = np.zeros((n, 3))
+        for j in range(ids.shape[1]):
+            if weights[k, j] == 0:
+                continue
+            entry = flat[t, ids[k, j]].astype(np.float64)
+            if shadow_vis is not None:
+                light = ids[k, j] // len(view_dirs)
+                entry = entry / np.maximum(shadow_vis[t, light], SHADOW_FLOOR)[:, None]
+            value += weights[k, j] * entry
+        if shadow_vis is not None:
+            value *= relief_visibility(relief, t, np.broadcast_to(wi[k], (n, 3)))[:, None]
+        out[:, k] = value
+    return out
+
+
+def table_predictors(btf, estimated):
+    """{name: fn(wi, wo)}: the rectified tables of the estimated and the true height, and the
+    true height with its horizon visibility, read between the samples (no fit)."""
+    from spmm.core.horizon import horizon_map
+    from spmm.core.rectify import rectify
+    from spmm.core.relief import Relief, light_visibility
+
+    out = {}
+    truth = Relief(true_height(btf))
+    for name, relief in (("table_parallax_estimated", estimated), ("table_parallax_true", truth)):
+        if relief is None:
+            continue
+        rect = rectify(btf, relief.height).abrdf
+        out[name] = (rect, Relief(relief.height), None)
+    shadowed = Relief(truth.height, horizon_map(truth.height), 0.1)
+    out["table_parallax_shadow_true"] = (
+        out["table_parallax_true"][0],
+        shadowed,
+        light_visibility(shadowed, btf.light_dirs),
+    )
+    return out
+
+
+def height_error(estimated, truth):
+    if estimated is None:
+        return None
+    d = estimated.height - truth.height
+    return float(np.sqrt(np.mean((d - d.mean()) ** 2)))  # up to the offset
+
+
 def relief_bytes(model, relief):
     if relief is None:
         return 0
@@ -94,6 +168,7 @@ def run_material(name, size, quick, log):
     texels = np.arange(size * size)
     peak = float(np.max(btf.abrdf))
     sets = pair_sets(btf, 14)
+    tables = table_predictors(btf, relief)
     scores = {}
     for category in CATEGORIES:
         wi, wo = sets[category]
@@ -108,6 +183,10 @@ def run_material(name, size, quick, log):
             "raw_interpolation": raw_interpolation(*args),
             "nearest_pair": nearest_pair(*args),
         }
+        for key, (table, r, vis) in tables.items():
+            predictors[key] = table_values(
+                table, r, btf.size, btf.light_dirs, btf.view_dirs, wi, wo, vis
+            )
         scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
         scores[category]["pairs"] = len(wi)
     level = level_names(today)[-1]
@@ -126,6 +205,8 @@ def run_material(name, size, quick, log):
             if k in ("parallax", "shadowing", "softness", "reason")
         },
         "height_max_texels": float(relief.height_max) if relief is not None else 0.0,
+        "true_height_max_texels": float(tables["table_parallax_true"][1].height_max),
+        "height_rms_error_texels": height_error(relief, tables["table_parallax_true"][1]),
         "held_out_proxy_psnr_db": decision.get("held_out_proxy_psnr_db"),
     }
     log(f"  {json.dumps(scores)}")

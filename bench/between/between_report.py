@@ -15,6 +15,9 @@ PREDICTORS = {
     "spmm_today": "SPMM full, today (no relief)",
     "raw_interpolation": "raw BTF, 9-weight interpolation",
     "nearest_pair": "nearest measured pair",
+    "table_parallax_estimated": "table only: rectified (estimated height), 9 weights",
+    "table_parallax_true": "table only: rectified (true height), 9 weights",
+    "table_parallax_shadow_true": "table only: true height + horizon visibility",
 }
 AIMS = {"interior": 6.0, "beyond_75": 3.0, "near_mirror": 3.0}
 
@@ -31,6 +34,8 @@ def table(result):
         "|---|" + "---|" * len(cats),
     ]
     for key, label in PREDICTORS.items():
+        if key not in result["scores_db"]["measured"]:
+            continue
         row = [_db(result["scores_db"][c][key]) for c in cats]
         lines.append(f"| {label} | " + " | ".join(row) + " |")
     gain = [
@@ -128,7 +133,9 @@ def write_report(results, out):
             "",
             table(r),
             "",
-            f"Relief: {d.get('reason')}; height max {r['height_max_texels']:.2f} texels; "
+            f"Relief: {d.get('reason')}; height max {r['height_max_texels']:.2f} texels "
+            f"(true {r['true_height_max_texels']:.2f}, RMS error up to the offset "
+            f"{r['height_rms_error_texels']}); "
             f"bytes {r['bytes']['today']:,} → {r['bytes']['relief']:,}; fit "
             f"{r['fit_s']['today']:.0f} s → {r['fit_s']['relief']:.0f} s. Held-out proxy "
             f"(table interpolation, spmm.core.relief_choice): "
