@@ -245,17 +245,24 @@ def spmm_light(data, fragment, wi, knobs=Knobs()):
     return np.where(visible[..., None], np.maximum(value, 0.0), 0.0)
 
 
-def shade_texel(data, texel, wo, lights, knobs=Knobs()):
+def shade_texel(data, texel, wo, lights, horizon=None, knobs=Knobs()):
     """Radiance (…, 3) of atlas texels texel (…, 3) = (x, y, level) seen from unit directions wo
     (…, 3), material frame, under every light of `lights`, a sequence of (unit direction wi (…, 3)
     in the material frame, RGB colour (3,)): the sum of spmm_light · colour over the lights, with
     the light-independent work done once (the shader's shade_texel, whose lights are three's
-    directional lights turned into the material frame by toLocal). The filter `bilinear` blends
-    four of these with bilinear_texels' weights (spmm.core.texel_select)."""
+    directional lights turned into the material frame by toLocal). horizon: None, or the (…, 8)
+    horizon angles of the pixel's surface point, and then each light's value is multiplied by its
+    horizon_visibility at the material's softness (SPMM_SHADOWING; issue 14). The filter
+    `bilinear` blends four of these with bilinear_texels' weights (spmm.core.texel_select)."""
+    from spmm.core.horizon_visibility import horizon_visibility
+
     fragment = spmm_prepare_texel(data, texel, wo, knobs)
     radiance = np.zeros((*fragment.wo.shape[:-1], 3))
     for wi, colour in lights:
-        radiance = radiance + spmm_light(data, fragment, wi, knobs) * np.asarray(colour, np.float64)
+        value = spmm_light(data, fragment, wi, knobs)
+        if horizon is not None:
+            value = value * horizon_visibility(horizon, wi, data.relief.softness)[..., None]
+        radiance = radiance + value * np.asarray(colour, np.float64)
     return radiance
 
 
