@@ -250,6 +250,13 @@ def main(argv=None):
     from between_report import write_report
 
     write_report(done, out)
+    biome = ROOT / "node_modules" / ".bin" / "biome"
+    if biome.exists():  # the repository's JSON style (tabs), so that `biome ci` passes
+        import subprocess
+
+        subprocess.run(
+            [str(biome), "format", "--write", str(results_file)], check=False, capture_output=True
+        )
     log(f"wrote {out}/")
 
 

@@ -86,15 +86,24 @@ def held_out_plot(plt, report):
     levels = [k for k, v in report["levels"].items() if "held_out" in v]
     values = [_finite_db(report["levels"][k]["held_out"]["psnr_db"]) for k in levels]
     fig, ax = plt.subplots(figsize=(max(4.5, 0.55 * len(levels) + 2), 3.5))
-    ax.bar(levels, values, color="#2a5c8c", label="SPMM level")
+    bars = ax.bar(levels, values, color="#2a5c8c", label="SPMM level")
+    ax.bar_label(bars, fmt="%.1f", fontsize=7)
+    lines = []
     for name, stats in report["held_out_baselines"].items():
         label, colour = BASELINE_LABELS.get(name, (name, "black"))
-        ax.axhline(_finite_db(stats["psnr_db"]), color=colour, linestyle="--", label=label)
+        lines.append(_finite_db(stats["psnr_db"]))
+        ax.axhline(lines[-1], color=colour, linestyle="--", label=f"{label} ({lines[-1]:.1f})")
+    _zoom(ax, values + lines)
     ax.set_ylabel("held-out PSNR (dB)")
     ax.set_title("Held-out pairs: model levels against the raw table")
     ax.tick_params(axis="x", labelrotation=45)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
+
+
+def _zoom(ax, values):
+    """y from a little below the lowest value: differences of tenths of a dB stay visible."""
+    ax.set_ylim(max(0.0, np.floor(min(values)) - 3.0), max(values) + 2.0)
 
 
 def novel_plot(plt, novel):
@@ -105,17 +114,22 @@ def novel_plot(plt, novel):
     fig, ax = plt.subplots(figsize=(max(5.0, 1.6 * len(categories) + 1.5), 3.5))
     width = 0.8 / max(len(names), 1)
     x = np.arange(len(categories))
+    every = []
     for i, name in enumerate(names):
         values = [
             _finite_db(novel["categories"][c]["scores"].get(name, {}).get("psnr_db"))
             for c in categories
         ]
+        every += values
         label, colour = BASELINE_LABELS.get(name, (name, None))
-        ax.bar(x + (i - (len(names) - 1) / 2) * width, values, width, label=label, color=colour)
+        at = x + (i - (len(names) - 1) / 2) * width
+        bars = ax.bar(at, values, width, label=label, color=colour)
+        ax.bar_label(bars, fmt="%.1f", fontsize=7)
+    _zoom(ax, every)
     ax.set_xticks(x, [f"{c}\n({novel['categories'][c]['pairs']} pairs)" for c in categories])
     ax.set_ylabel("PSNR against the exact values (dB)")
     ax.set_title(f"Novel directions (bars at {PLOT_CAP_DB:.0f} dB: exact)")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 

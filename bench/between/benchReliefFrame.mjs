@@ -1,0 +1,214 @@
+#!/usr/bin/env node
+// `npm run bench:relief-frame`: issue 14's screenshots of a grazing view with and without the
+// parallax march and the horizon shadowing, and the frame cost of relief, in headless Chromium
+// (bench/between/reliefPage.js). The material is the benchmark's basket weave at 64², fitted with
+// relief and packed by bench/between/makeReliefMaterial.py (run first; its steps are cached).
+// Writes OUT/frame.json, OUT/frame.md and OUT/grazing-*.png and prints the table.
+// docs/benchmarks.md says what it measures; `--help` lists the options.
+import { execFileSync } from "node:child_process";
+import { existsSync, mkdirSync, writeFileSync } from "node:fs";
+import { cpus, loadavg } from "node:os";
+import { join, relative, resolve } from "node:path";
+import { openFramePage } from "../openFramePage.js";
+import { BIOME, PYTHON, REPO } from "../repoPaths.js";
+import { reliefFrameReport } from "./reliefFrameReport.js";
+import { SCREEN_SETTINGS, screenFile, TIMED_SETTINGS } from "./reliefSettings.js";
+import { screenDifferences } from "./screenDifferences.js";
+
+const USAGE = `usage: npm run bench:relief-frame -- [options]
+
+  --size WxH          canvas size (default 400x300)
+  --samples N         samples a pixel of the screenshots (default 64)
+  --frames N          frames timed per setting and round (default 7)
+  --rounds N          rounds over all the settings, interleaved (default 3)
+  --px-per-texel N    screen pixels on a texel at the view's target (default 5)
+  --material DIR      the packed relief material (default test-results/relief-basket/material,
+                      made by bench/between/makeReliefMaterial.py when missing)
+  --flat DIR          the material without relief, for reference (default public/materials/demo-weave)
+  --no-screens        no screenshots
+  --no-frames         no timing
+  --out DIR           output folder (default bench/results/between; with --quick
+                      test-results/relief-frame-quick)
+  --quick             a small, fast run (128x96, 4 spp, 2 frames, 1 round) that checks it runs
+  --help              this text`;
+
+function parse(argv) {
+	const o = {
+		width: 400,
+		height: 300,
+		samples: 64,
+		frames: 7,
+		rounds: 3,
+		pxPerTexel: 5,
+		material: join(REPO, "test-results/relief-basket/material"),
+		flat: join(REPO, "public/materials/demo-weave"),
+		screens: true,
+		timing: true,
+	};
+	const number = (flag, v) => {
+		const n = Number(v);
+		if (!Number.isFinite(n) || n <= 0) throw new Error(`${flag}: ${v} is not a positive number`);
+		return n;
+	};
+	for (let i = 0; i < argv.length; i++) {
+		const a = argv[i];
+		const next = () => {
+			if (i + 1 >= argv.length) throw new Error(`${a}: missing value`);
+			return argv[++i];
+		};
+		if (a === "--help") o.help = true;
+		else if (a === "--quick")
+			Object.assign(o, { quick: true, width: 128, height: 96, samples: 4, frames: 2, rounds: 1 });
+		else if (a === "--size") {
+			const m = /^(\d+)x(\d+)$/.exec(next());
+			if (!m) throw new Error(`--size: expected WxH, e.g. 400x300`);
+			o.width = Number(m[1]);
+			o.height = Number(m[2]);
+		} else if (a === "--samples") o.samples = Math.round(number(a, next()));
+		else if (a === "--frames") o.frames = Math.round(number(a, next()));
+		else if (a === "--rounds") o.rounds = Math.round(number(a, next()));
+		else if (a === "--px-per-texel") o.pxPerTexel = number(a, next());
+		else if (a === "--material") o.material = resolve(next());
+		else if (a === "--flat") o.flat = resolve(next());
+		else if (a === "--no-screens") o.screens = false;
+		else if (a === "--no-frames") o.timing = false;
+		else if (a === "--out") o.out = resolve(next());
+		else throw new Error(`unknown option ${a}`);
+	}
+	// A quick run never writes over the committed results.
+	o.out ??= join(REPO, o.quick ? "test-results/relief-frame-quick" : "bench/results/between");
+	return o;
+}
+
+let options;
+try {
+	options = parse(process.argv.slice(2));
+} catch (error) {
+	console.error(`bench:relief-frame: ${error.message}\nRun with --help for usage.`);
+	process.exit(2);
+}
+if (options.help) {
+	console.log(USAGE);
+	process.exit(0);
+}
+
+const log = (text) => console.log(`[bench:relief-frame] ${text}`);
+const o = options;
+const defaultMaterial = join(REPO, "test-results/relief-basket/material");
+if (!existsSync(join(o.material, "manifest.json"))) {
+	if (o.material !== defaultMaterial) {
+		console.error(`bench:relief-frame: --material ${o.material}: no manifest.json there`);
+		process.exit(2);
+	}
+	log("making the relief material (bench/between/makeReliefMaterial.py)");
+	execFileSync(PYTHON, [join(REPO, "bench/between/makeReliefMaterial.py")], { stdio: "inherit" });
+}
+for (const [flag, dir] of [
+	["--material", o.material],
+	["--flat", o.flat],
+]) {
+	if (relative(REPO, dir).startsWith(".."))
+		throw new Error(`bench:relief-frame: ${flag} ${dir}: must lie inside the repository (Vite serves it)`);
+}
+const url = (dir) => `/${relative(REPO, join(dir, "manifest.json")).split("\\").join("/")}`;
+
+const started = Date.now();
+const page = await openFramePage("/bench/between/relief.html");
+const doc = {
+	options: { ...o, material: relative(REPO, o.material), flat: relative(REPO, o.flat), out: undefined },
+	date: new Date().toISOString().slice(0, 10),
+	machine: { cpus: cpus().length, loadAverage1Min: Number(loadavg()[0].toFixed(2)) },
+};
+try {
+	const loaded = await page.call("benchLoad", {
+		width: o.width,
+		height: o.height,
+		reliefUrl: url(o.material),
+		flatUrl: url(o.flat),
+		pxPerTexel: o.pxPerTexel,
+	});
+	Object.assign(doc, loaded);
+	mkdirSync(o.out, { recursive: true });
+	if (o.screens) {
+		doc.screenshots = [];
+		for (const view of loaded.views) {
+			for (const setting of SCREEN_SETTINGS) {
+				const t = Date.now();
+				const knobs = await page.call("benchSetting", "relief", setting.knobs);
+				const file = screenFile(view, setting);
+				const png = Buffer.from(await page.call("benchScreenshot", view.name, o.samples), "base64");
+				writeFileSync(join(o.out, file), png);
+				doc.screenshots.push({ view: view.name, thetaDeg: view.thetaDeg, setting: setting.key, knobs, file });
+				log(`${file}: ${((Date.now() - t) / 1000).toFixed(1)} s`);
+			}
+		}
+	}
+	if (o.timing) {
+		// Rounds interleave the settings, so that the machine's load (other jobs) drifts into
+		// every setting alike; each round's median per setting, and the ratio of the round's
+		// medians, are kept, and the run reports the median over rounds.
+		const rounds = [];
+		for (let r = 0; r < o.rounds; r++) {
+			const round = {};
+			for (const setting of TIMED_SETTINGS) {
+				const knobs = await page.call("benchSetting", setting.material, setting.knobs);
+				round[setting.key] = { knobs };
+				for (const view of loaded.views)
+					for (const mode of ["direct", "sample"])
+						round[setting.key][`${view.name}/${mode}`] = await page.call(
+							"benchTime",
+							view.name,
+							o.frames,
+							mode,
+						);
+			}
+			rounds.push(round);
+			log(`round ${r + 1} of ${o.rounds} done at ${((Date.now() - started) / 1000).toFixed(0)} s`);
+		}
+		doc.rounds = rounds;
+	}
+} finally {
+	await page.close();
+}
+doc.wallSeconds = Math.round((Date.now() - started) / 1000);
+if (doc.screenshots) doc.screenDifferences = screenDifferences(doc, o.out);
+if (doc.rounds) doc.frames = summarise(doc.rounds, doc.views);
+
+/**
+ * {setting: {knobs, "view/mode": {ms, ratio, ratioMin, ratioMax}}}: the median over rounds of the
+ * rounds' median frame times, and of their ratios to the relief material at 0 steps in the same
+ * round, view and mode (with the smallest and largest round's ratio).
+ */
+function summarise(rounds, views) {
+	const median = (xs) => {
+		const s = [...xs].sort((a, b) => a - b);
+		const m = s.length >> 1;
+		return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+	};
+	const out = {};
+	for (const setting of TIMED_SETTINGS) {
+		const entry = { label: setting.label, knobs: rounds[0][setting.key].knobs };
+		for (const view of views) {
+			for (const mode of ["direct", "sample"]) {
+				const key = `${view.name}/${mode}`;
+				const ms = rounds.map((r) => r[setting.key][key]);
+				const ratios = rounds.map((r) => r[setting.key][key] / r.steps0[key]);
+				entry[key] = {
+					ms: median(ms),
+					ratio: median(ratios),
+					ratioMin: Math.min(...ratios),
+					ratioMax: Math.max(...ratios),
+				};
+			}
+		}
+		out[setting.key] = entry;
+	}
+	return out;
+}
+
+const jsonPath = join(o.out, "frame.json");
+writeFileSync(jsonPath, `${JSON.stringify(doc, null, 2)}\n`);
+execFileSync(BIOME, ["format", "--write", "--no-errors-on-unmatched", jsonPath], { stdio: "ignore" });
+const report = reliefFrameReport(doc);
+writeFileSync(join(o.out, "frame.md"), report);
+console.log(report);

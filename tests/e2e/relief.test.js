@@ -1,0 +1,208 @@
+import { execFileSync } from "node:child_process";
+import { writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { afterAll, beforeAll, describe, expect, it } from "vitest";
+import { launchBrowser, openPage } from "./browser.js";
+
+// The relief path of the real fragment shader (issue 14): spmm.frag.glsl's main, through
+// SPMMMaterial (nearest filter, SPMM_FILTER 0, one sample), marches the view ray (parallax_uv),
+// shades the level-0 texel at the marched uv and multiplies the light by the horizon visibility
+// there, as `spmm eval` does (spmm.core.evaluate.evaluate_spmm). A material with a known height
+// field and horizon map (tests/e2e/relief_reference.py: 16 × 12 texels, bumps 0 … 3 texel widths)
+// is rendered on planes that fill an RGBA32F target through known cameras: near-normal views
+// (0-28 degrees), oblique (38-63), grazing at 83-87 and at 89.87-89.93 degrees from the normal in
+// two azimuths (the ray crosses about 110 tiles), every case's uv across a whole number; one
+// directional light each. Each pixel's uv, wo (material frame) and wi come from the geometry
+// (relief_reference.py), and `spmm eval` evaluates them at parallaxSteps 8 and 0, shadowing on
+// and off.
+//
+// Stated bound, per channel of each compared pixel: |gpu - numpy| <= ABS_BOUND + REL_BOUND ·
+// |numpy| + slack_V · |numpy unshadowed|, slack_V being the horizon visibility's bound of
+// tests/e2e/parallax.test.js (1e-5 + slope · 1e-5 rad; only with shadowing): the GPU's texel is
+// numpy's, its directions are numpy's up to float32 rounding. Compared: the pixels where float32
+// rounding cannot flip a compare of the march (spmm.core.parallax.is_robust) nor the texel choice
+// (the marched uv more than 1e-5 texel + 16 · 2^-24 · scale · size from a texel edge); at least
+// COMPARED_SHARE of every case's pixels.
+const ABS_BOUND = 1e-6;
+const REL_BOUND = 1e-5;
+const COMPARED_SHARE = 0.95;
+// What the geometry recovers of main's uv0 and wo (the input pass; 2^-24 units of 1 + |uv| and
+// of |t|, t = wo.xy / wo.z the march's direction): within half of is_robust's position delta
+// (2^-21 = 8 units), the other half left for the march's own rounding.
+const GEOMETRY_UNITS = 4;
+const OUT = "tests/e2e/__output__";
+const MATERIAL = join(OUT, "relief");
+const MATERIAL_URL = `/${MATERIAL}/manifest.json`;
+const SETTINGS = [
+	{ parallaxSteps: 8, shadowing: true },
+	{ parallaxSteps: 8, shadowing: false },
+	{ parallaxSteps: 0, shadowing: true },
+	{ parallaxSteps: 0, shadowing: false },
+];
+const label = ({ parallaxSteps, shadowing }) => `steps ${parallaxSteps}, shadowing ${shadowing ? "on" : "off"}`;
+
+function spmmEval(reference, { parallaxSteps, shadowing }) {
+	const probes = reference.cases.flatMap((c) => c.uv.map((uv, i) => ({ uv, wi: c.light, wo: c.wo[i] })));
+	const file = join(OUT, `relief-probes-${parallaxSteps}-${shadowing}.json`);
+	writeFileSync(file, JSON.stringify({ probes, knobs: { parallax_steps: parallaxSteps, shadowing } }));
+	const values = JSON.parse(
+		execFileSync(".venv/bin/spmm", ["eval", MATERIAL, file], { encoding: "utf8", maxBuffer: 1 << 28 }),
+	).values;
+	let at = 0;
+	return reference.cases.map((c) => values.slice(at, (at += c.uv.length)));
+}
+
+/** The bound of pixel i's channel k (see the top). */
+function bound(ref, unshadowed, slack, i, k) {
+	return ABS_BOUND + REL_BOUND * Math.abs(ref[i][k]) + (slack ? slack[i] * Math.abs(unshadowed[i][k]) : 0);
+}
+
+describe("spmm.frag.glsl's relief path against spmm eval, in a float target", () => {
+	let browser;
+	let page;
+	let reference;
+	const numpy = {};
+	const gpu = {};
+	beforeAll(async () => {
+		execFileSync(".venv/bin/python", ["tests/e2e/relief_reference.py", "pack", MATERIAL]);
+		reference = JSON.parse(
+			execFileSync(".venv/bin/python", ["tests/e2e/relief_reference.py", "probes", MATERIAL], {
+				encoding: "utf8",
+				maxBuffer: 1 << 28,
+			}),
+		);
+		for (const s of SETTINGS) numpy[label(s)] = spmmEval(reference, s);
+		browser = await launchBrowser();
+		page = await openPage(browser, "/tests/e2e/reliefProbe.html");
+		await page.waitForFunction(() => window.reliefProbeReady === true);
+	});
+	afterAll(() => browser?.close());
+
+	const scenes = () => reference.cases.map(({ uv, wo, ...c }) => c);
+
+	it("the geometry recovers the uv and view direction that main sees", async () => {
+		const inputs = await page.evaluate((cases) => window.runReliefInputs(cases), scenes());
+		const worst = { uv: 0, t: 0, woZ: 0 };
+		const failures = [];
+		reference.cases.forEach((c, k) => {
+			for (let i = 0; i < c.uv.length; i++) {
+				const [u, v] = inputs[k].uv[i];
+				const [x, y, z] = inputs[k].wo[i];
+				const [gx, gy, gz] = c.wo[i];
+				const uvUnits =
+					Math.max(Math.abs(u - c.uv[i][0]), Math.abs(v - c.uv[i][1])) /
+					(2 ** -24 * (1 + Math.max(Math.abs(c.uv[i][0]), Math.abs(c.uv[i][1]))));
+				const t = [gx / gz, gy / gz];
+				const tUnits =
+					Math.max(Math.abs(x / z - t[0]), Math.abs(y / z - t[1])) /
+					(2 ** -24 * Math.max(Math.abs(t[0]), Math.abs(t[1])));
+				worst.uv = Math.max(worst.uv, uvUnits);
+				worst.t = Math.max(worst.t, tUnits);
+				worst.woZ = Math.max(worst.woZ, Math.abs(z - gz) / (2 ** -24 * gz));
+				if (!(uvUnits <= GEOMETRY_UNITS && tUnits <= GEOMETRY_UNITS))
+					failures.push(`${c.name}, pixel ${i}: uv ${u}, ${v} (${uvUnits.toFixed(1)}), t (${tUnits.toFixed(1)})`);
+			}
+		});
+		console.log(
+			`relief inputs: largest uv error ${worst.uv.toFixed(2)} units of 2^-24 (1 + |uv|), ` +
+				`t = wo.xy / wo.z ${worst.t.toFixed(2)} units of 2^-24 |t|, wo.z ${worst.woZ.toFixed(2)} units of 2^-24 wo.z ` +
+				`(bound ${GEOMETRY_UNITS})`,
+		);
+		expect(failures.slice(0, 10)).toEqual([]);
+		expect(page.problems).toEqual([]);
+	});
+
+	it.each(SETTINGS)("main gives spmm eval's values within the stated bound: %o", async (setting) => {
+		const { pixels, knobs, defines } = await page.evaluate(
+			(url, cases, k) => window.runRelief(url, cases, k),
+			MATERIAL_URL,
+			scenes(),
+			{ filter: "nearest", ...setting },
+		);
+		gpu[label(setting)] = pixels;
+		const steps = setting.parallaxSteps;
+		const shadowed = steps > 0 && setting.shadowing;
+		expect(knobs).toMatchObject({ filter: "nearest", parallaxSteps: steps, shadowing: shadowed });
+		expect(defines).toMatchObject({
+			SPMM_FILTER: 0,
+			SPMM_PARALLAX: steps > 0 ? 1 : 0,
+			SPMM_SHADOWING: shadowed ? 1 : 0,
+		});
+		const refs = numpy[label(setting)];
+		const unshadowed = numpy[label({ parallaxSteps: steps, shadowing: false })];
+		const failures = [];
+		const lines = [];
+		reference.cases.forEach((c, k) => {
+			const n = c.uv.length;
+			const robust = c[`robust${steps}`];
+			const clear = c[`clear${steps}`];
+			const slack = shadowed ? c.visibilitySlack : null;
+			let compared = 0;
+			let worstRatio = 0;
+			let worstRel = 0;
+			for (let i = 0; i < n; i++) {
+				const got = pixels[k].slice(i * 4, i * 4 + 4);
+				if (!got.every(Number.isFinite)) failures.push(`${c.name}, pixel ${i}: ${got}`);
+				if (got[3] !== 1) failures.push(`${c.name}, pixel ${i} not covered: alpha ${got[3]}`);
+				if (!(robust[i] && clear[i])) continue;
+				compared++;
+				for (let ch = 0; ch < 3; ch++) {
+					const want = refs[k][i][ch];
+					const error = Math.abs(got[ch] - want);
+					const b = bound(refs[k], unshadowed[k], slack, i, ch);
+					worstRatio = Math.max(worstRatio, error / b);
+					if (Math.abs(want) > 1e-3) worstRel = Math.max(worstRel, error / Math.abs(want));
+					if (!(error <= b)) failures.push(`${c.name}, pixel ${i}, channel ${ch}: ${got[ch]} against ${want}`);
+				}
+			}
+			lines.push(
+				`${c.name}: ${compared} of ${n} compared, largest error / bound ${worstRatio.toFixed(3)}, ` +
+					`largest relative error ${worstRel.toExponential(2)}`,
+			);
+			expect(compared, c.name).toBeGreaterThanOrEqual(COMPARED_SHARE * n);
+		});
+		console.log(`relief, ${label(setting)}:\n  ${lines.join("\n  ")}`);
+		expect(failures.slice(0, 10)).toEqual([]);
+		// Not vacuous: the material reflects light in every case.
+		for (const [k, c] of reference.cases.entries()) {
+			const lit = refs[k].filter((v) => v.some((x) => x > 1e-3)).length;
+			expect(lit, c.name).toBeGreaterThan(c.uv.length / 2);
+		}
+		expect(page.problems).toEqual([]);
+	});
+
+	it("the march and the shadowing change the picture by more than the bound", () => {
+		const differing = (a, b, steps) =>
+			reference.cases.map((c, k) => {
+				const refA = numpy[label(a)][k];
+				const refB = numpy[label(b)][k];
+				let count = 0;
+				for (let i = 0; i < c.uv.length; i++) {
+					if (!(c[`robust${steps}`][i] && c[`clear${steps}`][i] && c.clear0[i])) continue;
+					const ga = gpu[label(a)][k];
+					const gb = gpu[label(b)][k];
+					for (let ch = 0; ch < 3; ch++) {
+						const room = bound(refA, refA, null, i, ch) + bound(refB, refB, null, i, ch);
+						if (Math.abs(ga[i * 4 + ch] - gb[i * 4 + ch]) > room) {
+							count++;
+							break;
+						}
+					}
+				}
+				return count / c.uv.length;
+			});
+		for (const s of SETTINGS) expect(gpu[label(s)], `${label(s)} rendered`).toBeDefined();
+		const march = differing(SETTINGS[1], SETTINGS[3], 8);
+		const shadow = differing(SETTINGS[0], SETTINGS[1], 8);
+		console.log(
+			`pixels where steps 8 and 0 differ by more than the bound: ${march.map((x) => x.toFixed(3)).join(", ")}; ` +
+				`shadowing on and off: ${shadow.map((x) => x.toFixed(3)).join(", ")}`,
+		);
+		// Every case moves its surface points by half a texel or more somewhere; the grazing ones by
+		// hundreds of texels, so most of their pixels show another texel.
+		for (const [k, c] of reference.cases.entries()) {
+			expect(march[k], c.name).toBeGreaterThan(c.name.startsWith("grazing") ? 0.5 : 0.05);
+		}
+		expect(Math.max(...shadow)).toBeGreaterThan(0.05);
+	});
+});

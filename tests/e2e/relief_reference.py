@@ -1,0 +1,229 @@
+"""numpy side of the relief test of the real fragment shader (tests/e2e/relief.test.js).
+
+Usage:
+  relief_reference.py pack OUT          pack the relief material into folder OUT
+  relief_reference.py probes MATERIAL   {"cases": [...]}: scenes, meshes and per-pixel probes
+
+The material (issue 14): a random known SPMM (spmm.core.model_sampling.random_spmm_model, 2
+clusters, up to 3 lobes, 2 LPCA components) cut to 16 × 12 texels (W ≠ H, so a swapped axis
+shows), with a known periodic height field of bumps (level-0 texel widths, 0 … HEIGHT_MAX) and
+its horizon map (spmm.core.horizon.horizon_map), packed by spmm.io.packed_writer.pack as the
+product packs it (steps 8, refinements 4, half-float textures).
+
+Each case is a plane z = 0 (normal +z, tangent +x: the material frame is the world frame, x = u,
+y = v) seen through a known perspective camera that it fills, with one white directional light.
+The mesh has one vertex at every pixel corner (the corner's ray met with the plane, float64,
+stored as float32), so the rasterizer's vertices land on pixel corners and what it interpolates
+at a pixel centre is the plane point of the centre's ray, up to float32 rounding. Per pixel
+(rows from the bottom, as readRenderTargetPixels gives them) the probe is what spmm.frag.glsl's
+main sees there, recovered from the geometry in float64: uv0 = the plane point's uv, wo =
+normalize(cameraPosition − P) (the camera position float32-exact), wi = the light's direction.
+
+Per pixel and step count (8, 0) the reference also says whether the pixel can be compared:
+"robust" (spmm.core.parallax.is_robust at POSITION_DELTA: no compare of the march within float32
+rounding of a tie, so the GPU's bracket is numpy's) and "clear": the marched uv (numpy's, the one
+spmm eval shades) is more than EDGE_TEXELS + UV_ULPS · 2⁻²⁴ · scale · size texels from a texel edge,
+scale = 1 + |uv0| + |uv| + heightMax · |t| (the terms the final uv0 + z t and the divisions in t
+and dz round, as tests/e2e/parallax.test.js bounds them), so the GPU's nearest texel is numpy's.
+"visibilitySlack" is what the GPU's horizon visibility may differ by (tests/e2e/parallax.test.js's
+bound VISIBILITY_ABS + slope · ANGLE_TOLERANCE, slope the most V changes per radian of angle error,
+0 where saturated with ANGLE_MARGIN to spare), at the texel of the 8-step march.
+"""
+
+import dataclasses
+import json
+import sys
+
+import numpy as np
+
+_F = np.float32
+W, H = 16, 12  # texels: columns (u), rows (v)
+HEIGHT_MAX = 3.0  # level-0 texel widths
+SOFTNESS = 0.1  # radians
+POSITION_DELTA = 2.0**-21  # spmm.core.parallax.is_robust's default
+UV_ULPS = 16  # tests/e2e/parallax.test.js's uv bound at robust probes
+EDGE_TEXELS = 1e-5
+VISIBILITY_ABS = 1e-5  # tests/e2e/parallax.test.js
+ANGLE_TOLERANCE = 1e-5
+ANGLE_MARGIN = 1e-4
+STEPS = (8, 0)
+PIXELS = (64, 48)  # the render target of every case
+
+
+def heights():
+    """Bumps, periodic over W × H, minimum 0 and maximum HEIGHT_MAX (level-0 texel widths)."""
+    y, x = np.mgrid[0:H, 0:W] + 0.5
+    h = (
+        np.cos(2 * np.pi * (x / W + 0.1))
+        + 0.7 * np.cos(2 * np.pi * (y / H * 2 - 0.2))
+        + 0.5 * np.sin(2 * np.pi * (x / W * 3 + y / H))
+    )
+    h -= h.min()
+    return (h * HEIGHT_MAX / h.max()).astype(_F)
+
+
+def pack_material(out):
+    from spmm.core.directions import ubo2003_directions
+    from spmm.core.horizon import horizon_map
+    from spmm.core.model_sampling import random_spmm_model
+    from spmm.core.relief import Relief
+    from spmm.io.packed_writer import pack
+
+    d = ubo2003_directions()
+    square = random_spmm_model(W, d, d, clusters=2, lobes_per_cluster=4, max_lobes=3, seed=14)
+    model = dataclasses.replace(
+        square,
+        cluster=square.cluster[:H],
+        texel_lobes=square.texel_lobes[:H],
+        texel_weights=square.texel_weights[:H],
+        lpca_coeff=square.lpca_coeff[:H],
+    )
+    height = heights()
+    relief = Relief(height, horizon_map(height), SOFTNESS)
+    pack(model, {}, out, "relief-probe", (4.0, 3.0), relief=relief)
+
+
+def unit(v):
+    v = np.asarray(v, np.float64)
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def direction(elevation_deg, azimuth_deg):
+    e, a = np.radians(elevation_deg), np.radians(azimuth_deg)
+    return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+
+
+# name, camera position, look azimuth and depression (degrees), vertical fov (degrees), uv offset
+# (uv = (P.x, P.y) + offset: every case's uv crosses a whole number), light (elevation, azimuth).
+CASES = (
+    ("near-normal views", (0.25, 0.5, 1.5), 0.0, 90.0, 36.0, (-0.2, 0.45), (35.0, 60.0)),
+    ("oblique views, 40 to 60 degrees", (-0.3, 0.2, 0.6), 45.0, 40.0, 24.0, (0.1, -0.3), (25.0, 250.0)),
+    ("grazing, 85 degrees", (0.0, 0.0, 0.05), 120.0, 5.0, 4.0, (0.3, 0.7), (22.0, 300.0)),
+    ("grazing, 89.9 degrees (azimuth 30)", (0.1, -0.2, 0.005), 30.0, 0.1, 0.06, (0.0, 0.0), (28.0, 170.0)),
+    ("grazing, 89.9 degrees (azimuth 200)", (0.3, 0.4, 0.002), 200.0, 0.1, 0.06, (-0.5, 1.0), (20.0, 90.0)),
+)
+
+
+def camera(position, azimuth, depression, fov, aspect, near, far):
+    """(matrixWorld, projection) 4 × 4 float64: looking along azimuth, depression degrees down."""
+    a, d = np.radians(azimuth), np.radians(depression)
+    forward = np.array([np.cos(d) * np.cos(a), np.cos(d) * np.sin(a), -np.sin(d)])
+    right = np.array([np.sin(a), -np.cos(a), 0.0])
+    back = -forward
+    up = np.cross(back, right)
+    world = np.eye(4)
+    world[:3, 0], world[:3, 1], world[:3, 2], world[:3, 3] = right, up, back, position
+    f = 1 / np.tan(np.radians(fov) / 2)
+    projection = np.zeros((4, 4))
+    projection[0, 0], projection[1, 1] = f / aspect, f
+    projection[2, 2] = (far + near) / (near - far)
+    projection[2, 3] = 2 * far * near / (near - far)
+    projection[3, 2] = -1
+    return world, projection
+
+
+def plane_points(world, fov, aspect, ndc):
+    """The plane z = 0 where the rays through ndc (…, 2) meet it, float64 (…, 3)."""
+    t = np.tan(np.radians(fov) / 2)
+    local = np.stack([ndc[..., 0] * t * aspect, ndc[..., 1] * t, -np.ones(ndc.shape[:-1])], -1)
+    ray = local @ world[:3, :3].T
+    if not (ray[..., 2] < 0).all():
+        raise ValueError("a pixel's ray misses the plane: the case must fill the screen")
+    origin = world[:3, 3]
+    return origin + (-origin[2] / ray[..., 2])[..., None] * ray
+
+
+def visibility_slack(alpha, wi, softness):
+    """VISIBILITY_ABS + slope · ANGLE_TOLERANCE (…): slope the most V changes per radian of
+    error in the light's angles, 0 where the smoothstep is saturated with ANGLE_MARGIN to spare."""
+    w = np.broadcast_to(np.asarray(wi, np.float64), (*alpha.shape[:-1], 3))
+    phi = np.mod(np.arctan2(w[..., 1], w[..., 0]), 2 * np.pi)
+    f = phi / (np.pi / 4)
+    j0 = np.floor(f).astype(np.int64) % 8
+    j1 = (j0 + 1) % 8
+    a = f - np.floor(f)
+    a0 = np.take_along_axis(alpha, j0[..., None], -1)[..., 0]
+    a1 = np.take_along_axis(alpha, j1[..., None], -1)[..., 0]
+    horizon = (1 - a) * a0 + a * a1
+    beta = np.arctan2(w[..., 2], np.hypot(w[..., 0], w[..., 1]))
+    s = max(softness, 1e-4)
+    gain = 1 + np.abs(a1 - a0) / (np.pi / 4)
+    saturated = np.abs(beta - horizon) > s + ANGLE_MARGIN * gain
+    slope = np.where(saturated, 0.0, 1.5 / s * gain)
+    return VISIBILITY_ABS + slope * ANGLE_TOLERANCE
+
+
+def case_probes(data, name, position, azimuth, depression, fov, offset, light):
+    from spmm.core.evaluate import Knobs, relief_uv, texel_index
+    from spmm.core.parallax import is_robust
+
+    relief = data.relief
+    cols, rows = PIXELS
+    aspect = cols / rows
+    position = np.asarray(position, _F).astype(np.float64)  # cameraPosition, float32-exact
+    world, _ = camera(position, azimuth, depression, fov, aspect, 1.0, 2.0)
+    i, j = np.meshgrid(np.arange(cols + 1), np.arange(rows + 1))
+    corners = plane_points(world, fov, aspect, np.stack([2 * i / cols - 1, 2 * j / rows - 1], -1))
+    forward = -world[:3, 2]
+    depth = (corners - position) @ forward
+    near, far = 0.5 * depth.min(), 2.0 * depth.max()
+    world, projection = camera(position, azimuth, depression, fov, aspect, near, far)
+    i, j = np.meshgrid(np.arange(cols) + 0.5, np.arange(rows) + 0.5)
+    centres = plane_points(world, fov, aspect, np.stack([2 * i / cols - 1, 2 * j / rows - 1], -1))
+    centres = centres.reshape(-1, 3)
+    uv0 = centres[:, :2] + offset
+    wo = unit(position - centres)
+    wi = unit(direction(*light))
+    height = relief.height
+    out = {
+        "name": name,
+        "width": cols,
+        "height": rows,
+        # Column-major, as three's Matrix4.fromArray reads them.
+        "matrixWorld": world.T.ravel().tolist(),
+        "projection": projection.T.ravel().tolist(),
+        "light": wi.tolist(),
+        "positions": corners.reshape(-1, 3).astype(_F).astype(np.float64).ravel().tolist(),
+        "uvs": (corners[..., :2] + offset).reshape(-1, 2).astype(_F).astype(np.float64).ravel().tolist(),
+        "uv": uv0.tolist(),
+        "wo": wo.tolist(),
+        "viewAngle": [float(np.degrees(np.arccos(wo[:, 2].max()))), float(np.degrees(np.arccos(wo[:, 2].min())))],
+    }
+    with np.errstate(divide="ignore"):
+        t = np.abs(wo[:, :2] / wo[:, 2:] / np.array([W, H])).max(axis=-1)
+    for steps in STEPS:
+        marched = relief_uv(data, uv0, wo, Knobs(parallax_steps=steps))
+        robust = is_robust(
+            height, uv0, wo, relief.height_max, steps, data.relief_refinements, POSITION_DELTA
+        )
+        reach = relief.height_max * t if steps else 0.0
+        scale = 1 + np.abs(uv0).max(axis=-1) + np.abs(marched).max(axis=-1) + reach
+        room = EDGE_TEXELS + UV_ULPS * 2.0**-24 * scale * max(W, H)
+        g = (marched - np.floor(marched)) * np.array([W, H])
+        edge = np.abs(g - np.round(g)).min(axis=-1)
+        out[f"robust{steps}"] = robust.tolist()
+        out[f"clear{steps}"] = (edge > room).tolist()
+        out[f"moved{steps}"] = (np.abs(marched - uv0).max(axis=-1) * max(W, H)).tolist()
+        if steps:
+            y, x = texel_index(marched, height.shape)
+            out["visibilitySlack"] = visibility_slack(
+                relief.horizon[y, x].astype(np.float64), wi, relief.softness
+            ).tolist()
+    return out
+
+
+def main(argv):
+    if len(argv) == 2 and argv[0] == "pack":
+        pack_material(argv[1])
+        return
+    if len(argv) != 2 or argv[0] != "probes":
+        sys.exit(__doc__)
+    from spmm.io.packed_reader import load_packed
+
+    data, _ = load_packed(argv[1])
+    cases = [case_probes(data, *c) for c in CASES]
+    json.dump({"heightMax": data.relief.height_max, "texels": [W, H], "cases": cases}, sys.stdout)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
