@@ -17,11 +17,13 @@ import { screenDifferences } from "./screenDifferences.js";
 
 const USAGE = `usage: npm run bench:relief-frame -- [options]
 
-  --size WxH          canvas size (default 400x300)
+  --size WxH          the screenshots' size (default 320x240)
   --samples N         samples a pixel of the screenshots (default 64)
-  --frames N          frames timed per setting and round (default 7)
-  --rounds N          rounds over all the settings, interleaved (default 3)
-  --px-per-texel N    screen pixels on a texel at the view's target (default 5)
+  --time-size WxH     the timed frames' size, the same framing (default 200x150)
+  --frames N          frames timed per setting, view and round (default 5)
+  --rounds N          rounds over all the settings, interleaved (default 5)
+  --direct            also time the material's pass alone (the scene straight to the canvas)
+  --px-per-texel N    screen pixels on a texel at the view's target in the screenshots (default 5)
   --material DIR      the packed relief material (default test-results/relief-basket/material,
                       made by bench/between/makeReliefMaterial.py when missing)
   --flat DIR          the material without relief, for reference (default public/materials/demo-weave)
@@ -34,11 +36,14 @@ const USAGE = `usage: npm run bench:relief-frame -- [options]
 
 function parse(argv) {
 	const o = {
-		width: 400,
-		height: 300,
+		width: 320,
+		height: 240,
 		samples: 64,
-		frames: 7,
-		rounds: 3,
+		timeWidth: 200,
+		timeHeight: 150,
+		frames: 5,
+		rounds: 5,
+		modes: ["sample"],
 		pxPerTexel: 5,
 		material: join(REPO, "test-results/relief-basket/material"),
 		flat: join(REPO, "public/materials/demo-weave"),
@@ -50,6 +55,12 @@ function parse(argv) {
 		if (!Number.isFinite(n) || n <= 0) throw new Error(`${flag}: ${v} is not a positive number`);
 		return n;
 	};
+	const size = (flag, v) => {
+		const m = /^(\d+)x(\d+)$/.exec(v);
+		if (!m || Number(m[1]) < 16 || Number(m[2]) < 16 || Number(m[1]) > 4096 || Number(m[2]) > 4096)
+			throw new Error(`${flag}: expected WxH from 16 to 4096 each, e.g. 320x240; got ${v}`);
+		return [Number(m[1]), Number(m[2])];
+	};
 	for (let i = 0; i < argv.length; i++) {
 		const a = argv[i];
 		const next = () => {
@@ -58,13 +69,20 @@ function parse(argv) {
 		};
 		if (a === "--help") o.help = true;
 		else if (a === "--quick")
-			Object.assign(o, { quick: true, width: 128, height: 96, samples: 4, frames: 2, rounds: 1 });
-		else if (a === "--size") {
-			const m = /^(\d+)x(\d+)$/.exec(next());
-			if (!m) throw new Error(`--size: expected WxH, e.g. 400x300`);
-			o.width = Number(m[1]);
-			o.height = Number(m[2]);
-		} else if (a === "--samples") o.samples = Math.round(number(a, next()));
+			Object.assign(o, {
+				quick: true,
+				width: 128,
+				height: 96,
+				timeWidth: 64,
+				timeHeight: 48,
+				samples: 4,
+				frames: 2,
+				rounds: 1,
+			});
+		else if (a === "--size") [o.width, o.height] = size(a, next());
+		else if (a === "--time-size") [o.timeWidth, o.timeHeight] = size(a, next());
+		else if (a === "--direct") o.modes = ["sample", "direct"];
+		else if (a === "--samples") o.samples = Math.round(number(a, next()));
 		else if (a === "--frames") o.frames = Math.round(number(a, next()));
 		else if (a === "--rounds") o.rounds = Math.round(number(a, next()));
 		else if (a === "--px-per-texel") o.pxPerTexel = number(a, next());
@@ -121,8 +139,9 @@ const doc = {
 };
 try {
 	const loaded = await page.call("benchLoad", {
-		width: o.width,
-		height: o.height,
+		width: o.timeWidth,
+		height: o.timeHeight,
+		screenHeight: o.height,
 		reliefUrl: url(o.material),
 		flatUrl: url(o.flat),
 		pxPerTexel: o.pxPerTexel,
@@ -136,7 +155,14 @@ try {
 				const t = Date.now();
 				const knobs = await page.call("benchSetting", "relief", setting.knobs);
 				const file = screenFile(view, setting);
-				const png = Buffer.from(await page.call("benchScreenshot", view.name, o.samples), "base64");
+				const png = Buffer.from(
+					await page.call("benchScreenshot", view.name, {
+						width: o.width,
+						height: o.height,
+						samples: o.samples,
+					}),
+					"base64",
+				);
 				writeFileSync(join(o.out, file), png);
 				doc.screenshots.push({ view: view.name, thetaDeg: view.thetaDeg, setting: setting.key, knobs, file });
 				log(`${file}: ${((Date.now() - t) / 1000).toFixed(1)} s`);
@@ -154,7 +180,7 @@ try {
 				const knobs = await page.call("benchSetting", setting.material, setting.knobs);
 				round[setting.key] = { knobs };
 				for (const view of loaded.views)
-					for (const mode of ["direct", "sample"])
+					for (const mode of o.modes)
 						round[setting.key][`${view.name}/${mode}`] = await page.call(
 							"benchTime",
 							view.name,
@@ -172,14 +198,14 @@ try {
 }
 doc.wallSeconds = Math.round((Date.now() - started) / 1000);
 if (doc.screenshots) doc.screenDifferences = screenDifferences(doc, o.out);
-if (doc.rounds) doc.frames = summarise(doc.rounds, doc.views);
+if (doc.rounds) doc.frames = summarise(doc.rounds, doc.views, o.modes);
 
 /**
  * {setting: {knobs, "view/mode": {ms, ratio, ratioMin, ratioMax}}}: the median over rounds of the
  * rounds' median frame times, and of their ratios to the relief material at 0 steps in the same
  * round, view and mode (with the smallest and largest round's ratio).
  */
-function summarise(rounds, views) {
+function summarise(rounds, views, modes) {
 	const median = (xs) => {
 		const s = [...xs].sort((a, b) => a - b);
 		const m = s.length >> 1;
@@ -189,7 +215,7 @@ function summarise(rounds, views) {
 	for (const setting of TIMED_SETTINGS) {
 		const entry = { label: setting.label, knobs: rounds[0][setting.key].knobs };
 		for (const view of views) {
-			for (const mode of ["direct", "sample"]) {
+			for (const mode of modes) {
 				const key = `${view.name}/${mode}`;
 				const ms = rounds.map((r) => r[setting.key][key]);
 				const ratios = rounds.map((r) => r[setting.key][key] / r.steps0[key]);

@@ -156,6 +156,52 @@ def relief_bytes(model, relief):
     return h * w * 2 + (h * w * 8 * 2 if relief.horizon is not None else 0)
 
 
+def run_tables(name, size, log):
+    """The table-only study (no fit): raw interpolation, nearest pair and the rectified tables
+    of the estimated and the true height read between the samples. Cheap enough for every
+    preset at 128² (a 128² fit takes 10–25 min on this machine, docs/benchmarks.md)."""
+    from spmm.core.height_estimate import estimate_height
+    from spmm.core.relief import Relief
+
+    t0 = time.perf_counter()
+    btf = render_btf(name, size)
+    estimate = estimate_height(btf)
+    relief = Relief(estimate.height) if estimate.registered else None
+    log(f"{name} {size}²: BTF and height in {time.perf_counter() - t0:.0f} s: {estimate.reason}")
+    exact_fn = procedural_exact(btf.meta)
+    texels = np.arange(size * size)
+    peak = float(np.max(btf.abrdf))
+    sets = pair_sets(btf, 14)
+    tables = table_predictors(btf, relief)
+    scores = {}
+    for category in CATEGORIES:
+        wi, wo = sets[category]
+        exact = exact_fn(wi, wo)
+        args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
+        predictors = {
+            "raw_interpolation": raw_interpolation(*args),
+            "nearest_pair": nearest_pair(*args),
+        }
+        for key, (table, r, vis) in tables.items():
+            predictors[key] = table_values(
+                table, r, btf.size, btf.light_dirs, btf.view_dirs, wi, wo, vis
+            )
+        scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
+        scores[category]["pairs"] = len(wi)
+    truth = tables["table_parallax_true"][1]
+    log(f"  {json.dumps(scores)}")
+    return {
+        "material": name,
+        "size": size,
+        "mode": "table-only",
+        "scores_db": scores,
+        "height_max_texels": float(relief.height_max) if relief is not None else 0.0,
+        "true_height_max_texels": float(truth.height_max),
+        "height_rms_error_texels": height_error(relief, truth),
+        "height_reason": estimate.reason,
+    }
+
+
 def run_material(name, size, quick, log):
     t0 = time.perf_counter()
     btf = render_btf(name, size)
@@ -219,7 +265,12 @@ def main(argv=None):
     p.add_argument("--materials", default=",".join([*PRESETS, BASKET]))
     p.add_argument("--basket-sizes", default="32,64", help="sizes of the basket weave")
     p.add_argument("--out", default=str(ROOT / "bench" / "results" / "between"))
-    p.add_argument("--quick", action="store_true", help="16² wool-knit only, small fits")
+    p.add_argument("--quick", action="store_true", help="16² basket weave only, small fits")
+    p.add_argument(
+        "--table-only",
+        action="store_true",
+        help="no fits: the rectified tables against raw interpolation (between-tables.json)",
+    )
     args = p.parse_args(argv)
     register_builder(BASKET, basket_build)
     runs = []
@@ -231,7 +282,7 @@ def main(argv=None):
             runs += [(name, int(s)) for s in sizes.split(",") if s]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results_file = out / "between.json"
+    results_file = out / ("between-tables.json" if args.table_only else "between.json")
     done = json.loads(results_file.read_text()) if results_file.exists() and not args.quick else []
     have = {(r["material"], r["size"]) for r in done}
     start = time.perf_counter()
@@ -243,13 +294,21 @@ def main(argv=None):
         if (name, size) in have:
             log(f"{name} {size}²: already in {results_file.name}, kept")
             continue
-        done.append(run_material(name, size, args.quick, log))
+        if args.table_only:
+            done.append(run_tables(name, size, log))
+        else:
+            done.append(run_material(name, size, args.quick, log))
         tmp = results_file.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(done, indent=1) + "\n")
         tmp.replace(results_file)  # a run cut short keeps every finished material
     from between_report import write_report
 
-    write_report(done, out)
+    other = out / ("between.json" if args.table_only else "between-tables.json")
+    fitted, tables = (done, []) if not args.table_only else ([], done)
+    if other.exists() and not args.quick:
+        loaded = json.loads(other.read_text())
+        fitted, tables = (fitted, loaded) if not args.table_only else (loaded, tables)
+    write_report(fitted, tables, out)
     biome = ROOT / "node_modules" / ".bin" / "biome"
     if biome.exists():  # the repository's JSON style (tabs), so that `biome ci` passes
         import subprocess

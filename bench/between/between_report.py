@@ -26,25 +26,27 @@ def _db(value):
     return "exact" if value == float("inf") else f"{value:.1f}"
 
 
-def table(result):
-    """Markdown table of one material and size, the issue's layout."""
+def table(result, gains=("spmm_relief", "spmm_relief_bilinear")):
+    """Markdown table of one material and size, the issue's layout, with a row per predictor
+    present and the gain of each of `gains` over the raw interpolation at the novel pairs."""
     cats = list(CATEGORY_NAMES)
     lines = [
         "| | " + " | ".join(CATEGORY_NAMES[c] for c in cats) + " |",
         "|---|" + "---|" * len(cats),
     ]
+    scores = result["scores_db"]
     for key, label in PREDICTORS.items():
-        if key not in result["scores_db"]["measured"]:
+        if key not in scores["measured"]:
             continue
-        row = [_db(result["scores_db"][c][key]) for c in cats]
+        row = [_db(scores[c][key]) for c in cats]
         lines.append(f"| {label} | " + " | ".join(row) + " |")
-    gain = [
-        result["scores_db"][c]["spmm_relief"] - result["scores_db"][c]["raw_interpolation"]
-        for c in cats[1:]
-    ]
-    lines.append(
-        "| relief − raw interpolation | – | " + " | ".join(f"{g:+.1f}" for g in gain) + " |"
-    )
+    for key in gains:
+        if key not in scores["measured"]:
+            continue
+        gain = " | ".join(
+            f"{scores[c][key] - scores[c]['raw_interpolation']:+.1f}" for c in cats[1:]
+        )
+        lines.append(f"| gain over raw interpolation: {PREDICTORS[key]} | – | {gain} |")
     return "\n".join(lines)
 
 
@@ -72,7 +74,16 @@ def aims(results):
     return out
 
 
-def plot(results, path):
+TABLE_COLOURS = {
+    "table_parallax_shadow_true": "#8c2a1c",
+    "table_parallax_true": "#c0392b",
+    "table_parallax_estimated": "#d98c5f",
+    "raw_interpolation": "#2a5c8c",
+    "nearest_pair": "#9bb7d4",
+}
+
+
+def plot(results, path, colours=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -85,7 +96,7 @@ def plot(results, path):
     )
     labels = [f"{r['material']} {r['size']}²" for r in results]
     y = np.arange(len(results))
-    colours = {
+    colours = colours or {
         "spmm_relief": "#8c2a1c",
         "spmm_relief_bilinear": "#c0392b",
         "spmm_today": "#d98c5f",
@@ -108,9 +119,13 @@ def plot(results, path):
     plt.close(fig)
 
 
-def write_report(results, out):
+def write_report(results, tables, out):
+    """report.md and the plots of the fitted study (results) and the table-only one (tables)."""
     out = Path(out)
-    plot(results, out / "novel-directions.png")
+    if results:
+        plot(results, out / "novel-directions.png")
+    if tables:
+        plot(tables, out / "tables-novel-directions.png", TABLE_COLOURS)
     parts = [
         "# Between the measured directions (issue 14)",
         "",
@@ -142,4 +157,30 @@ def write_report(results, out):
             f"`{json.dumps(r['held_out_proxy_psnr_db'])}`.",
             "",
         ]
+    if tables:
+        parts += [
+            "## Table only (no fit)",
+            "",
+            "The tables an SPMM's residual interpolates, without the fit: the raw BTF, and the",
+            "BTF rectified with the estimated height and with the procedural material's true",
+            "height (the oracle: what a perfect height estimate would give this design), read at",
+            "the marched surface point (nearest texel) with the renderer's 9 weights; the last",
+            "also divides out and multiplies back the true height's horizon visibility",
+            "(softness 0.1). `--table-only`.",
+            "",
+            "![Table-only PSNR per category](tables-novel-directions.png)",
+            "",
+        ]
+        for r in tables:
+            parts += [
+                f"### {r['material']}, {r['size']}² texels",
+                "",
+                table(r, ("table_parallax_estimated", "table_parallax_true",
+                          "table_parallax_shadow_true")),
+                "",
+                f"Height: {r['height_reason']}; max {r['height_max_texels']:.2f} texels (true "
+                f"{r['true_height_max_texels']:.2f}; RMS error up to the offset "
+                f"{r['height_rms_error_texels']}).",
+                "",
+            ]
     (out / "report.md").write_text("\n".join(parts) + "\n", "utf-8")

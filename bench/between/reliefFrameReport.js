@@ -103,33 +103,40 @@ export function reliefFrameReport(doc) {
 		"",
 	];
 	if (doc.frames) {
+		const ppt = doc.views[0].pxPerTexel * (o.timeHeight / o.height);
 		lines.push(
 			"## Frame cost",
 			"",
-			`Median frame time of ${o.frames} frames (after two warm-up frames, which compile a changed ` +
-				`shader) per setting and round, ${o.rounds} rounds with the settings interleaved; the table gives ` +
-				"the median over rounds, and each ratio is to 0 steps (the same material without the march) in " +
-				"the same round, with the smallest and largest round's ratio. The flat sample covers " +
-				"the lower part of the grazing frame and all of the oblique one.",
+			`Frames of ${o.timeWidth} × ${o.timeHeight} (the screenshots' framing, ${f1(ppt)} pixels a texel at ` +
+				`the centre): the median frame time of ${o.frames} frames (after two warm-up frames, which ` +
+				`compile a changed shader) per setting, view and round, ${o.rounds} rounds with the settings ` +
+				"interleaved. The table gives the median over rounds; each ratio is to 0 steps (the same material, " +
+				"the march compiled out) in the same round and view, with the smallest and largest round's ratio. " +
+				"The sample covers the lower part of the grazing frame and all of the oblique one.",
 			"",
 			"**The viewer's frame** (one sample into the float accumulation, then the display pass: what a " +
 				"frame of `Viewer.render` costs):",
 			"",
 			frameTable(doc, "sample"),
 			"",
-			"**The material's pass alone** (the scene drawn straight to the canvas):",
-			"",
-			frameTable(doc, "direct"),
-			"",
 		);
-		const d = doc.frames.steps8?.[`${doc.views[0].name}/sample`];
-		const ds = doc.frames["steps8-shadowing"]?.[`${doc.views[0].name}/sample`];
-		if (d && ds)
+		if (o.modes.includes("direct"))
 			lines.push(
-				`Issue 14's aim, a frame ≤ 1.3× at the default step count (8): ${f2(d.ratio)}× without ` +
-					`shadowing, ${f2(ds.ratio)}× with it (the viewer's frame, ${doc.views[0].name} view, on SwiftShader).`,
+				"**The material's pass alone** (the scene drawn straight to the canvas):",
+				"",
+				frameTable(doc, "direct"),
 				"",
 			);
+		for (const view of doc.views) {
+			const d = doc.frames.steps8[`${view.name}/sample`];
+			const ds = doc.frames["steps8-shadowing"][`${view.name}/sample`];
+			lines.push(
+				`- Issue 14's aim, a frame ≤ 1.3× at the default step count (8), ${view.name} view: ` +
+					`${f2(d.ratio)}× without shadowing, ${f2(ds.ratio)}× with it ` +
+					`(${d.ratio <= 1.3 && ds.ratio <= 1.3 ? "met" : "not met"} on SwiftShader).`,
+			);
+		}
+		lines.push("");
 	}
 	if (doc.screenshots) lines.push("## Screenshots", "", screens(doc));
 	return `${lines.join("\n").trimEnd()}\n`;

@@ -27,7 +27,12 @@ function show(which) {
 	viewer.requestRender();
 }
 
-window.benchLoad = async ({ width, height, reliefUrl, flatUrl, pxPerTexel }) => {
+/**
+ * Loads both samples and materials into a viewer of width × height (the timed frames' size);
+ * the views put `pxPerTexel` screen pixels on a texel at a canvas `screenHeight` pixels high
+ * (the screenshots'): the same framing at every size.
+ */
+window.benchLoad = async ({ width, height, screenHeight, reliefUrl, flatUrl, pxPerTexel }) => {
 	viewer = new Viewer(canvas, { width, height, pixelRatio: 1 });
 	const manifests = {};
 	for (const [id, url] of [
@@ -40,7 +45,8 @@ window.benchLoad = async ({ width, height, reliefUrl, flatUrl, pxPerTexel }) => 
 	}
 	viewer.setLights(RELIEF_LIGHTS);
 	const m = manifests.relief;
-	views = reliefViews({ texelMetres: m.physicalSize.widthMm / m.texels.width / 1000, height, pxPerTexel });
+	const texelMetres = m.physicalSize.widthMm / m.texels.width / 1000;
+	views = reliefViews({ texelMetres, height: screenHeight, pxPerTexel });
 	show("relief");
 	const gl = viewer.renderer.getContext();
 	const info = gl.getExtension("WEBGL_debug_renderer_info");
@@ -100,10 +106,10 @@ window.benchTime = (name, frames, mode) => {
 	return median(times);
 };
 
-/** PNG bytes (base64) of `view` with the current setting, the mean of `samples` samples. */
-window.benchScreenshot = async (name, samples) => {
+/** PNG bytes (base64) of `view` with the current setting, width × height, the mean of `samples` samples. */
+window.benchScreenshot = async (name, { width, height, samples }) => {
 	setView(name);
-	const bytes = await viewer.screenshot({ samples });
+	const bytes = await viewer.screenshot({ width, height, samples });
 	let binary = "";
 	for (const b of bytes) binary += String.fromCharCode(b);
 	return btoa(binary);

@@ -32,8 +32,11 @@ export function reliefViews({ texelMetres, height, pxPerTexel = 5, fovDeg = 30, 
 	return [view("grazing", 80), view("oblique", 45)];
 }
 
-/** The light's direction: 65° from the normal, from the side (azimuth 160°: 90° around from the views). */
-export const LIGHT = { thetaDeg: 65, phiDeg: 160 };
+/**
+ * The light's direction: 75° from the normal (the measured directions' last ring), from the side
+ * (azimuth 160°: 90° around from the views).
+ */
+export const LIGHT = { thetaDeg: 75, phiDeg: 160 };
 
 /** The scene's one light (Viewer.setLights). */
 export const RELIEF_LIGHTS = [

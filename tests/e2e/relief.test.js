@@ -12,7 +12,7 @@ import { launchBrowser, openPage } from "./browser.js";
 // is rendered on planes that fill an RGBA32F target through known cameras: near-normal views
 // (0-28 degrees), oblique (38-63), grazing at 83-87 and at 89.87-89.93 degrees from the normal in
 // two azimuths (the ray crosses about 110 tiles), every case's uv across a whole number; one
-// directional light each. Each pixel's uv, wo (material frame) and wi come from the geometry
+// directional light each, and in one case below the horizon (every value exactly 0). Each pixel's uv, wo (material frame) and wi come from the geometry
 // (relief_reference.py), and `spmm eval` evaluates them at parallaxSteps 8 and 0, shadowing on
 // and off.
 //
@@ -21,15 +21,15 @@ import { launchBrowser, openPage } from "./browser.js";
 // tests/e2e/parallax.test.js (1e-5 + slope · 1e-5 rad; only with shadowing): the GPU's texel is
 // numpy's, its directions are numpy's up to float32 rounding. Compared: the pixels where float32
 // rounding cannot flip a compare of the march (spmm.core.parallax.is_robust) nor the texel choice
-// (the marched uv more than 1e-5 texel + 16 · 2^-24 · scale · size from a texel edge); at least
-// COMPARED_SHARE of every case's pixels.
+// (the marched uv more than 1e-5 texel + 24 · 2^-24 · scale · size from a texel edge); at least
+// COMPARED_SHARE of every case's pixels. Both margins are those of tests/e2e/parallax.test.js
+// (is_robust's 8 units, 16 for the uv) plus the geometry's G = 8 units: the input pass checks
+// that the uv0 + z t the march reads (t = wo.xy / wo.z / size, z up to heightMax) are recovered
+// within G · 2^-24 · (1 + |uv0| + heightMax |t|) of what main computes (relief_inputs.frag.glsl
+// runs main's first lines on the same mesh and camera).
 const ABS_BOUND = 1e-6;
 const REL_BOUND = 1e-5;
 const COMPARED_SHARE = 0.95;
-// What the geometry recovers of main's uv0 and wo (the input pass; 2^-24 units of 1 + |uv| and
-// of |t|, t = wo.xy / wo.z the march's direction): within half of is_robust's position delta
-// (2^-21 = 8 units), the other half left for the march's own rounding.
-const GEOMETRY_UNITS = 4;
 const OUT = "tests/e2e/__output__";
 const MATERIAL = join(OUT, "relief");
 const MATERIAL_URL = `/${MATERIAL}/manifest.json`;
@@ -39,7 +39,8 @@ const SETTINGS = [
 	{ parallaxSteps: 0, shadowing: true },
 	{ parallaxSteps: 0, shadowing: false },
 ];
-const label = ({ parallaxSteps, shadowing }) => `steps ${parallaxSteps}, shadowing ${shadowing ? "on" : "off"}`;
+const label = ({ parallaxSteps, shadowing }) =>
+	`steps ${parallaxSteps}, shadowing ${shadowing ? "on" : "off"}`;
 
 function spmmEval(reference, { parallaxSteps, shadowing }) {
 	const probes = reference.cases.flatMap((c) => c.uv.map((uv, i) => ({ uv, wi: c.light, wo: c.wo[i] })));
@@ -48,8 +49,10 @@ function spmmEval(reference, { parallaxSteps, shadowing }) {
 	const values = JSON.parse(
 		execFileSync(".venv/bin/spmm", ["eval", MATERIAL, file], { encoding: "utf8", maxBuffer: 1 << 28 }),
 	).values;
-	let at = 0;
-	return reference.cases.map((c) => values.slice(at, (at += c.uv.length)));
+	const starts = reference.cases.map((_, k) =>
+		reference.cases.slice(0, k).reduce((n, c) => n + c.uv.length, 0),
+	);
+	return reference.cases.map((c, k) => values.slice(starts[k], starts[k] + c.uv.length));
 }
 
 /** The bound of pixel i's channel k (see the top). */
@@ -82,94 +85,108 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 
 	it("the geometry recovers the uv and view direction that main sees", async () => {
 		const inputs = await page.evaluate((cases) => window.runReliefInputs(cases), scenes());
-		const worst = { uv: 0, t: 0, woZ: 0 };
+		const GEOMETRY_UNITS = reference.geometryUnits;
+		const [columns, rows] = reference.texels;
+		const hm = reference.heightMax;
+		let worst = 0;
+		let worstWoZ = 0;
 		const failures = [];
 		reference.cases.forEach((c, k) => {
 			for (let i = 0; i < c.uv.length; i++) {
 				const [u, v] = inputs[k].uv[i];
 				const [x, y, z] = inputs[k].wo[i];
 				const [gx, gy, gz] = c.wo[i];
-				const uvUnits =
-					Math.max(Math.abs(u - c.uv[i][0]), Math.abs(v - c.uv[i][1])) /
-					(2 ** -24 * (1 + Math.max(Math.abs(c.uv[i][0]), Math.abs(c.uv[i][1]))));
-				const t = [gx / gz, gy / gz];
-				const tUnits =
-					Math.max(Math.abs(x / z - t[0]), Math.abs(y / z - t[1])) /
-					(2 ** -24 * Math.max(Math.abs(t[0]), Math.abs(t[1])));
-				worst.uv = Math.max(worst.uv, uvUnits);
-				worst.t = Math.max(worst.t, tUnits);
-				worst.woZ = Math.max(worst.woZ, Math.abs(z - gz) / (2 ** -24 * gz));
-				if (!(uvUnits <= GEOMETRY_UNITS && tUnits <= GEOMETRY_UNITS))
-					failures.push(`${c.name}, pixel ${i}: uv ${u}, ${v} (${uvUnits.toFixed(1)}), t (${tUnits.toFixed(1)})`);
+				// The march reads uv0 + z t for z in [0, heightMax], t = wo.xy / wo.z / size: what
+				// the differences in uv0 and t move that by, at most.
+				const t = [gx / gz / columns, gy / gz / rows];
+				const moved = [0, 1].map(
+					(a) => Math.abs([u, v][a] - c.uv[i][a]) + hm * Math.abs([x, y][a] / z / [columns, rows][a] - t[a]),
+				);
+				const scale = 1 + Math.max(...c.uv[i].map(Math.abs)) + hm * Math.max(...t.map(Math.abs));
+				const units = Math.max(...moved) / (2 ** -24 * scale);
+				worst = Math.max(worst, units);
+				worstWoZ = Math.max(worstWoZ, Math.abs(z - gz) / (2 ** -24 * gz));
+				if (!(units <= GEOMETRY_UNITS))
+					failures.push(`${c.name}, pixel ${i}: uv ${u}, ${v}, wo ${x}, ${y}, ${z}`);
 			}
 		});
 		console.log(
-			`relief inputs: largest uv error ${worst.uv.toFixed(2)} units of 2^-24 (1 + |uv|), ` +
-				`t = wo.xy / wo.z ${worst.t.toFixed(2)} units of 2^-24 |t|, wo.z ${worst.woZ.toFixed(2)} units of 2^-24 wo.z ` +
-				`(bound ${GEOMETRY_UNITS})`,
+			`relief inputs: the march's uv0 + z t recovered within ${worst.toFixed(2)} units of ` +
+				`2^-24 (1 + |uv0| + heightMax |t|) (bound ${GEOMETRY_UNITS}); wo.z within ${worstWoZ.toFixed(2)} units of 2^-24 wo.z`,
 		);
 		expect(failures.slice(0, 10)).toEqual([]);
 		expect(page.problems).toEqual([]);
 	});
 
-	it.each(SETTINGS)("main gives spmm eval's values within the stated bound: %o", async (setting) => {
-		const { pixels, knobs, defines } = await page.evaluate(
-			(url, cases, k) => window.runRelief(url, cases, k),
-			MATERIAL_URL,
-			scenes(),
-			{ filter: "nearest", ...setting },
-		);
-		gpu[label(setting)] = pixels;
-		const steps = setting.parallaxSteps;
-		const shadowed = steps > 0 && setting.shadowing;
-		expect(knobs).toMatchObject({ filter: "nearest", parallaxSteps: steps, shadowing: shadowed });
-		expect(defines).toMatchObject({
-			SPMM_FILTER: 0,
-			SPMM_PARALLAX: steps > 0 ? 1 : 0,
-			SPMM_SHADOWING: shadowed ? 1 : 0,
-		});
-		const refs = numpy[label(setting)];
-		const unshadowed = numpy[label({ parallaxSteps: steps, shadowing: false })];
-		const failures = [];
-		const lines = [];
-		reference.cases.forEach((c, k) => {
-			const n = c.uv.length;
-			const robust = c[`robust${steps}`];
-			const clear = c[`clear${steps}`];
-			const slack = shadowed ? c.visibilitySlack : null;
-			let compared = 0;
-			let worstRatio = 0;
-			let worstRel = 0;
-			for (let i = 0; i < n; i++) {
-				const got = pixels[k].slice(i * 4, i * 4 + 4);
-				if (!got.every(Number.isFinite)) failures.push(`${c.name}, pixel ${i}: ${got}`);
-				if (got[3] !== 1) failures.push(`${c.name}, pixel ${i} not covered: alpha ${got[3]}`);
-				if (!(robust[i] && clear[i])) continue;
-				compared++;
-				for (let ch = 0; ch < 3; ch++) {
-					const want = refs[k][i][ch];
-					const error = Math.abs(got[ch] - want);
-					const b = bound(refs[k], unshadowed[k], slack, i, ch);
-					worstRatio = Math.max(worstRatio, error / b);
-					if (Math.abs(want) > 1e-3) worstRel = Math.max(worstRel, error / Math.abs(want));
-					if (!(error <= b)) failures.push(`${c.name}, pixel ${i}, channel ${ch}: ${got[ch]} against ${want}`);
-				}
-			}
-			lines.push(
-				`${c.name}: ${compared} of ${n} compared, largest error / bound ${worstRatio.toFixed(3)}, ` +
-					`largest relative error ${worstRel.toExponential(2)}`,
+	it.each(SETTINGS.map((s) => [label(s), s]))(
+		"main gives spmm eval's values within the stated bound: %s",
+		async (_, setting) => {
+			const { pixels, knobs, defines } = await page.evaluate(
+				(url, cases, k) => window.runRelief(url, cases, k),
+				MATERIAL_URL,
+				scenes(),
+				{ filter: "nearest", ...setting },
 			);
-			expect(compared, c.name).toBeGreaterThanOrEqual(COMPARED_SHARE * n);
-		});
-		console.log(`relief, ${label(setting)}:\n  ${lines.join("\n  ")}`);
-		expect(failures.slice(0, 10)).toEqual([]);
-		// Not vacuous: the material reflects light in every case.
-		for (const [k, c] of reference.cases.entries()) {
-			const lit = refs[k].filter((v) => v.some((x) => x > 1e-3)).length;
-			expect(lit, c.name).toBeGreaterThan(c.uv.length / 2);
-		}
-		expect(page.problems).toEqual([]);
-	});
+			gpu[label(setting)] = pixels;
+			const steps = setting.parallaxSteps;
+			const shadowed = steps > 0 && setting.shadowing;
+			expect(knobs).toMatchObject({ filter: "nearest", parallaxSteps: steps, shadowing: shadowed });
+			expect(defines).toMatchObject({
+				SPMM_FILTER: 0,
+				SPMM_PARALLAX: steps > 0 ? 1 : 0,
+				SPMM_SHADOWING: shadowed ? 1 : 0,
+			});
+			const refs = numpy[label(setting)];
+			const unshadowed = numpy[label({ parallaxSteps: steps, shadowing: false })];
+			const failures = [];
+			const lines = [];
+			reference.cases.forEach((c, k) => {
+				const n = c.uv.length;
+				const robust = c[`robust${steps}`];
+				const clear = c[`clear${steps}`];
+				const slack = shadowed ? c.visibilitySlack : null;
+				let compared = 0;
+				let worstRatio = 0;
+				let worstRel = 0;
+				for (let i = 0; i < n; i++) {
+					const got = pixels[k].slice(i * 4, i * 4 + 4);
+					if (!got.every(Number.isFinite)) failures.push(`${c.name}, pixel ${i}: ${got}`);
+					if (got[3] !== 1) failures.push(`${c.name}, pixel ${i} not covered: alpha ${got[3]}`);
+					if (!(robust[i] && clear[i])) continue;
+					compared++;
+					for (let ch = 0; ch < 3; ch++) {
+						const want = refs[k][i][ch];
+						const error = Math.abs(got[ch] - want);
+						const b = bound(refs[k], unshadowed[k], slack, i, ch);
+						worstRatio = Math.max(worstRatio, error / b);
+						if (Math.abs(want) > 1e-3) worstRel = Math.max(worstRel, error / Math.abs(want));
+						if (!(error <= b))
+							failures.push(`${c.name}, pixel ${i}, channel ${ch}: ${got[ch]} against ${want}`);
+					}
+				}
+				if (c.light[2] <= 0) {
+					const lit = pixels[k].filter((x, i) => i % 4 !== 3 && x !== 0).length;
+					if (lit) failures.push(`${c.name}: ${lit} channels not 0`);
+				}
+				const views = c.viewAngles.map((a) => a.toFixed(2)).join(" to ");
+				lines.push(
+					`${c.name} (views ${views} degrees): ${compared} of ${n} compared, ` +
+						`largest error / bound ${worstRatio.toFixed(3)}, ` +
+						`largest relative error ${worstRel.toExponential(2)}`,
+				);
+				expect(compared, c.name).toBeGreaterThanOrEqual(COMPARED_SHARE * n);
+			});
+			console.log(`relief, ${label(setting)}:\n  ${lines.join("\n  ")}`);
+			expect(failures.slice(0, 10)).toEqual([]);
+			// Not vacuous: the material reflects light in every case with the light above the horizon.
+			for (const [k, c] of reference.cases.entries()) {
+				if (c.light[2] <= 0) continue;
+				const lit = refs[k].filter((v) => v.some((x) => x > 1e-3)).length;
+				expect(lit, c.name).toBeGreaterThan(c.uv.length / 2);
+			}
+			expect(page.problems).toEqual([]);
+		},
+	);
 
 	it("the march and the shadowing change the picture by more than the bound", () => {
 		const differing = (a, b, steps) =>
@@ -201,6 +218,7 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 		// Every case moves its surface points by half a texel or more somewhere; the grazing ones by
 		// hundreds of texels, so most of their pixels show another texel.
 		for (const [k, c] of reference.cases.entries()) {
+			if (c.light[2] <= 0) continue;
 			expect(march[k], c.name).toBeGreaterThan(c.name.startsWith("grazing") ? 0.5 : 0.05);
 		}
 		expect(Math.max(...shadow)).toBeGreaterThan(0.05);

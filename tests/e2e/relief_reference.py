@@ -20,14 +20,16 @@ main sees there, recovered from the geometry in float64: uv0 = the plane point's
 normalize(cameraPosition − P) (the camera position float32-exact), wi = the light's direction.
 
 Per pixel and step count (8, 0) the reference also says whether the pixel can be compared:
-"robust" (spmm.core.parallax.is_robust at POSITION_DELTA: no compare of the march within float32
-rounding of a tie, so the GPU's bracket is numpy's) and "clear": the marched uv (numpy's, the one
-spmm eval shades) is more than EDGE_TEXELS + UV_ULPS · 2⁻²⁴ · scale · size texels from a texel edge,
-scale = 1 + |uv0| + |uv| + heightMax · |t| (the terms the final uv0 + z t and the divisions in t
-and dz round, as tests/e2e/parallax.test.js bounds them), so the GPU's nearest texel is numpy's.
+"robust" (spmm.core.parallax.is_robust at POSITION_DELTA: no compare of the march within
+float32 rounding, plus the geometry's GEOMETRY_UNITS, of a tie, so the GPU's bracket is numpy's)
+and "clear": the marched uv (numpy's, the one spmm eval shades) is more than EDGE_TEXELS +
+UV_ULPS · 2⁻²⁴ · scale · size texels from a texel edge, scale = 1 + |uv0| + |uv| + heightMax · |t|
+(the terms that the final uv0 + z t and the divisions in t and dz round, as
+tests/e2e/parallax.test.js bounds them), so the GPU's nearest texel is numpy's.
 "visibilitySlack" is what the GPU's horizon visibility may differ by (tests/e2e/parallax.test.js's
-bound VISIBILITY_ABS + slope · ANGLE_TOLERANCE, slope the most V changes per radian of angle error,
-0 where saturated with ANGLE_MARGIN to spare), at the texel of the 8-step march.
+bound VISIBILITY_ABS + slope · ANGLE_TOLERANCE, slope the most V changes per radian of angle
+error, 0 where saturated with ANGLE_MARGIN to spare) at the texel of the 8-step march. "moved8",
+"moved0": how far the march moved uv0, in texels (the larger axis).
 """
 
 import dataclasses
@@ -40,8 +42,13 @@ _F = np.float32
 W, H = 16, 12  # texels: columns (u), rows (v)
 HEIGHT_MAX = 3.0  # level-0 texel widths
 SOFTNESS = 0.1  # radians
-POSITION_DELTA = 2.0**-21  # spmm.core.parallax.is_robust's default
-UV_ULPS = 16  # tests/e2e/parallax.test.js's uv bound at robust probes
+# How far the geometry's uv0 and wo may be from what main sees (relief.test.js measures it), in
+# units of 2⁻²⁴ (1 + |uv0| + heightMax |t|): added to what float32 rounding in the march itself
+# may do when both sides have the same inputs (is_robust's default 2⁻²¹, 8 units; the uv bound
+# 16 units of tests/e2e/parallax.test.js).
+GEOMETRY_UNITS = 8
+POSITION_DELTA = 2.0**-21 + GEOMETRY_UNITS * 2.0**-24
+UV_ULPS = 16 + GEOMETRY_UNITS
 EDGE_TEXELS = 1e-5
 VISIBILITY_ABS = 1e-5  # tests/e2e/parallax.test.js
 ANGLE_TOLERANCE = 1e-5
@@ -94,13 +101,15 @@ def direction(elevation_deg, azimuth_deg):
 
 
 # name, camera position, look azimuth and depression (degrees), vertical fov (degrees), uv offset
-# (uv = (P.x, P.y) + offset: every case's uv crosses a whole number), light (elevation, azimuth).
+# (uv = (P.x, P.y) + offset: every case's uv crosses a whole number), light (elevation, azimuth;
+# the last one below the horizon: every value 0).
 CASES = (
-    ("near-normal views", (0.25, 0.5, 1.5), 0.0, 90.0, 36.0, (-0.2, 0.45), (35.0, 60.0)),
-    ("oblique views, 40 to 60 degrees", (-0.3, 0.2, 0.6), 45.0, 40.0, 24.0, (0.1, -0.3), (25.0, 250.0)),
-    ("grazing, 85 degrees", (0.0, 0.0, 0.05), 120.0, 5.0, 4.0, (0.3, 0.7), (22.0, 300.0)),
-    ("grazing, 89.9 degrees (azimuth 30)", (0.1, -0.2, 0.005), 30.0, 0.1, 0.06, (0.0, 0.0), (28.0, 170.0)),
-    ("grazing, 89.9 degrees (azimuth 200)", (0.3, 0.4, 0.002), 200.0, 0.1, 0.06, (-0.5, 1.0), (20.0, 90.0)),
+    ("near-normal views", (0.25, 0.5, 1.5), 0, 90, 36, (-0.2, 0.45), (35, 60)),
+    ("oblique views, 40 to 60 degrees", (-0.3, 0.2, 0.6), 45, 40, 24, (0.1, -0.3), (25, 250)),
+    ("grazing, 85 degrees", (0.0, 0.0, 0.05), 120, 5, 4, (0.3, 0.7), (15, 300)),
+    ("grazing, 89.9 degrees (azimuth 30)", (0.1, -0.2, 0.005), 30, 0.1, 0.06, (0, 0), (28, 170)),
+    ("grazing, 89.9 degrees (azimuth 200)", (0.3, 0.4, 0.002), 200, 0.1, 0.06, (-0.5, 1), (20, 90)),
+    ("the light below the horizon", (-0.3, 0.2, 0.6), 45, 40, 24, (0.1, -0.3), (-5, 30)),
 )
 
 
@@ -153,6 +162,11 @@ def visibility_slack(alpha, wi, softness):
     return VISIBILITY_ABS + slope * ANGLE_TOLERANCE
 
 
+def as_float32(values):
+    """A flat list of the values rounded to float32 (the vertex attributes three uploads)."""
+    return np.asarray(values, _F).astype(np.float64).ravel().tolist()
+
+
 def case_probes(data, name, position, azimuth, depression, fov, offset, light):
     from spmm.core.evaluate import Knobs, relief_uv, texel_index
     from spmm.core.parallax import is_robust
@@ -183,11 +197,11 @@ def case_probes(data, name, position, azimuth, depression, fov, offset, light):
         "matrixWorld": world.T.ravel().tolist(),
         "projection": projection.T.ravel().tolist(),
         "light": wi.tolist(),
-        "positions": corners.reshape(-1, 3).astype(_F).astype(np.float64).ravel().tolist(),
-        "uvs": (corners[..., :2] + offset).reshape(-1, 2).astype(_F).astype(np.float64).ravel().tolist(),
+        "positions": as_float32(corners),
+        "uvs": as_float32(corners[..., :2] + offset),
         "uv": uv0.tolist(),
         "wo": wo.tolist(),
-        "viewAngle": [float(np.degrees(np.arccos(wo[:, 2].max()))), float(np.degrees(np.arccos(wo[:, 2].min())))],
+        "viewAngles": np.degrees(np.arccos([wo[:, 2].max(), wo[:, 2].min()])).tolist(),
     }
     with np.errstate(divide="ignore"):
         t = np.abs(wo[:, :2] / wo[:, 2:] / np.array([W, H])).max(axis=-1)
@@ -222,7 +236,13 @@ def main(argv):
 
     data, _ = load_packed(argv[1])
     cases = [case_probes(data, *c) for c in CASES]
-    json.dump({"heightMax": data.relief.height_max, "texels": [W, H], "cases": cases}, sys.stdout)
+    doc = {
+        "heightMax": data.relief.height_max,
+        "texels": [W, H],
+        "geometryUnits": GEOMETRY_UNITS,
+        "cases": cases,
+    }
+    json.dump(doc, sys.stdout)
 
 
 if __name__ == "__main__":

@@ -45,6 +45,19 @@ def test_the_report_records_the_decision_and_observed_figures(relief_fit):
     assert set(scores) == {"flat", "parallax", "shadowing"}
 
 
+def test_a_procedural_input_is_scored_at_novel_directions(relief_fit):
+    """The report's novel section: every category of spmm.core.novel_pairs, the model as
+    rendered and both baselines, finite, and its plot beside the report."""
+    root, _, _ = relief_fit
+    report = json.loads((root / "m.report" / "report.json").read_text())
+    novel = report["novel"]
+    assert list(novel["categories"]) == ["interior", "beyond_75", "near_mirror"]
+    for entry in novel["categories"].values():
+        assert set(entry["scores"]) == {"spmm", "raw_interpolation", "nearest_pair"}
+        assert all(np.isfinite(s["psnr_db"]) for s in entry["scores"].values())
+    assert (root / "m.report" / "novel-directions.png").stat().st_size > 1000
+
+
 def test_the_archive_holds_the_relief(relief_fit):
     _, model, _ = relief_fit
     relief = load_relief(model)
@@ -107,6 +120,7 @@ def test_noise_is_fitted_flat_with_the_reason(tmp_path, bonn):
     assert report["relief"]["reason"].startswith("height 0: ")
     assert report["relief"]["height"]["registered"] is False
     assert load_relief(model) is None
+    assert "skipped" in report["novel"]  # noise is not procedural: no exact values
     full = report["levels"][list(report["levels"])[-1]]
     assert np.isfinite(full["measured"]["psnr_db"])
 

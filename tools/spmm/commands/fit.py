@@ -141,6 +141,9 @@ def run(args):
     report["timings_s"]["pyramid_total"] = sum(f.seconds for f in fitted)
     report["source"] = btf.meta
     report["relief"] = decision
+    from spmm.core.novel_report import novel_report
+
+    report["novel"] = novel_report(btf, fitted[0].model, relief, options.seed)
     if relief is not None:
         from spmm.core.observed_scores import observed_scores
 

@@ -60,7 +60,7 @@ def write_report(folder, report, texel_error, pair_error):
             fig = held_out_plot(plt, report)
             fig.savefig(tmp / "held-out-vs-baselines.png", dpi=110, bbox_inches="tight")
             plt.close(fig)
-        if report.get("novel"):
+        if "categories" in (report.get("novel") or {}):  # not {"skipped": why}
             fig = novel_plot(plt, report["novel"])
             fig.savefig(tmp / "novel-directions.png", dpi=110, bbox_inches="tight")
             plt.close(fig)
@@ -167,7 +167,7 @@ def summary_lines(report):
 def novel_lines(novel):
     """Lines of a report's "novel" dict (spmm.core.truth_scores.novel_scores): per category the
     PSNR of every predictor against the exact values."""
-    if not novel:
+    if not novel or "categories" not in novel:
         return []
     lines = ["  novel directions, PSNR against the exact values:"]
     for category, entry in novel["categories"].items():
