@@ -42,6 +42,8 @@ layer "benchmark, quick (npm run bench -- --quick)" bench-quick.xml node bench/b
 	--out test-results/bench-quick --junit test-results/bench-quick.xml
 layer "filtering benchmark, quick (npm run bench:filtering -- --quick)" - \
 	node bench/filtering/benchFiltering.mjs --quick --out test-results/bench-filtering-quick
+layer "between-directions benchmark, quick (npm run bench:between -- --quick)" - \
+	.venv/bin/python bench/between/between_bench.py --quick --out test-results/bench-between-quick
 
 echo
 [ ${#failed[@]} -eq 0 ] || printf 'failed layers: %s\n' "${failed[*]}"
