@@ -6,7 +6,7 @@
 // Writes OUT/frame.json, OUT/frame.md and OUT/grazing-*.png and prints the table.
 // docs/benchmarks.md says what it measures; `--help` lists the options.
 import { execFileSync } from "node:child_process";
-import { existsSync, mkdirSync, writeFileSync } from "node:fs";
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { cpus, loadavg } from "node:os";
 import { join, relative, resolve } from "node:path";
 import { openFramePage } from "../openFramePage.js";
@@ -130,13 +130,16 @@ for (const [flag, dir] of [
 }
 const url = (dir) => `/${relative(REPO, join(dir, "manifest.json")).split("\\").join("/")}`;
 
-const started = Date.now();
+const jsonPath = join(o.out, "frame.json");
 const page = await openFramePage("/bench/between/relief.html");
 const doc = {
-	options: { ...o, material: relative(REPO, o.material), flat: relative(REPO, o.flat), out: undefined },
 	date: new Date().toISOString().slice(0, 10),
-	machine: { cpus: cpus().length, loadAverage1Min: Number(loadavg()[0].toFixed(2)) },
+	material: relative(REPO, o.material),
+	flat: relative(REPO, o.flat),
+	machine: { cpus: cpus().length },
 };
+// Where the machine's load stood when a part started: other jobs share its cores.
+const load = () => Number(loadavg()[0].toFixed(2));
 try {
 	const loaded = await page.call("benchLoad", {
 		width: o.timeWidth,
@@ -149,31 +152,31 @@ try {
 	Object.assign(doc, loaded);
 	mkdirSync(o.out, { recursive: true });
 	if (o.screens) {
-		doc.screenshots = [];
+		const started = Date.now();
+		const part = { date: doc.date, loadAverage1Min: load(), width: o.width, height: o.height };
+		Object.assign(part, { samples: o.samples, pxPerTexel: o.pxPerTexel, shots: [] });
 		for (const view of loaded.views) {
 			for (const setting of SCREEN_SETTINGS) {
 				const t = Date.now();
 				const knobs = await page.call("benchSetting", "relief", setting.knobs);
 				const file = screenFile(view, setting);
-				const png = Buffer.from(
-					await page.call("benchScreenshot", view.name, {
-						width: o.width,
-						height: o.height,
-						samples: o.samples,
-					}),
-					"base64",
-				);
+				const size = { width: o.width, height: o.height, samples: o.samples };
+				const png = Buffer.from(await page.call("benchScreenshot", view.name, size), "base64");
 				writeFileSync(join(o.out, file), png);
-				doc.screenshots.push({ view: view.name, thetaDeg: view.thetaDeg, setting: setting.key, knobs, file });
+				part.shots.push({ view: view.name, thetaDeg: view.thetaDeg, setting: setting.key, knobs, file });
 				log(`${file}: ${((Date.now() - t) / 1000).toFixed(1)} s`);
 			}
 		}
+		part.wallSeconds = Math.round((Date.now() - started) / 1000);
+		doc.screens = part;
 	}
 	if (o.timing) {
+		const started = Date.now();
+		const part = { date: doc.date, loadAverage1Min: load(), width: o.timeWidth, height: o.timeHeight };
+		Object.assign(part, { frames: o.frames, modes: o.modes, rounds: [] });
 		// Rounds interleave the settings, so that the machine's load (other jobs) drifts into
 		// every setting alike; each round's median per setting, and the ratio of the round's
 		// medians, are kept, and the run reports the median over rounds.
-		const rounds = [];
 		for (let r = 0; r < o.rounds; r++) {
 			const round = {};
 			for (const setting of TIMED_SETTINGS) {
@@ -188,17 +191,28 @@ try {
 							mode,
 						);
 			}
-			rounds.push(round);
+			part.rounds.push(round);
 			log(`round ${r + 1} of ${o.rounds} done at ${((Date.now() - started) / 1000).toFixed(0)} s`);
 		}
-		doc.rounds = rounds;
+		part.wallSeconds = Math.round((Date.now() - started) / 1000);
+		part.summary = summarise(part.rounds, loaded.views, o.modes);
+		doc.frames = part;
 	}
 } finally {
 	await page.close();
 }
-doc.wallSeconds = Math.round((Date.now() - started) / 1000);
-if (doc.screenshots) doc.screenDifferences = screenDifferences(doc, o.out);
-if (doc.rounds) doc.frames = summarise(doc.rounds, doc.views, o.modes);
+// A run of one part (--no-screens, --no-frames) keeps the other part of the last run in OUT,
+// when that run showed the same material from the same views.
+if (existsSync(jsonPath)) {
+	const old = JSON.parse(readFileSync(jsonPath, "utf8"));
+	const same = old.material === doc.material && JSON.stringify(old.views) === JSON.stringify(doc.views);
+	for (const key of ["screens", "frames"]) {
+		if (doc[key] || !old[key]) continue;
+		if (same) doc[key] = old[key];
+		else log(`${jsonPath}: its ${key} are of another material or views; left out`);
+	}
+}
+if (doc.screens) doc.screens.differences = screenDifferences(doc.screens.shots, doc.views, o.out);
 
 /**
  * {setting: {knobs, "view/mode": {ms, ratio, ratioMin, ratioMax}}}: the median over rounds of the
@@ -232,7 +246,6 @@ function summarise(rounds, views, modes) {
 	return out;
 }
 
-const jsonPath = join(o.out, "frame.json");
 writeFileSync(jsonPath, `${JSON.stringify(doc, null, 2)}\n`);
 execFileSync(BIOME, ["format", "--write", "--no-errors-on-unmatched", jsonPath], { stdio: "ignore" });
 const report = reliefFrameReport(doc);

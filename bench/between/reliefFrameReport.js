@@ -8,12 +8,21 @@ const f0 = (x) => x.toFixed(0);
 const f1 = (x) => x.toFixed(1);
 const f2 = (x) => x.toFixed(2);
 const pct = (x) => `${(100 * x).toFixed(0)} %`;
+const plural = (n, word) => `${n} ${word}${n === 1 ? "" : "s"}`;
+const label = (key) => [...SCREEN_SETTINGS, ...TIMED_SETTINGS].find((s) => s.key === key)?.label ?? key;
+
+function partLine(part, name) {
+	return (
+		`${name}: ${part.date}, ${part.wallSeconds} s, 1-minute load average ${f1(part.loadAverage1Min)} ` +
+		"at its start (other jobs shared the cores)."
+	);
+}
 
 function frameTable(doc, mode) {
 	const head = doc.views.map((v) => `${v.name} (${v.thetaDeg}°) ms | × 0 steps (rounds' range)`);
 	const rows = [`| setting | ${head.join(" | ")} |`, `|---|${doc.views.map(() => "---|---|").join("")}`];
 	for (const setting of TIMED_SETTINGS) {
-		const entry = doc.frames[setting.key];
+		const entry = doc.frames.summary[setting.key];
 		const cells = doc.views.map((v) => {
 			const e = entry[`${v.name}/${mode}`];
 			return `${f0(e.ms)} | ${f2(e.ratio)} (${f2(e.ratioMin)}–${f2(e.ratioMax)})`;
@@ -23,48 +32,86 @@ function frameTable(doc, mode) {
 	return rows.join("\n");
 }
 
-function relativeDescription(a, b) {
-	const label = (key) => SCREEN_SETTINGS.find((s) => s.key === key)?.label ?? key;
-	return `${label(a)} against ${label(b)}`;
-}
-
-function screens(doc) {
-	const lines = [];
-	const o = doc.options;
-	for (const view of doc.views) {
+function frameSection(doc) {
+	const f = doc.frames;
+	const ppt = doc.screens ? doc.screens.pxPerTexel * (f.height / doc.screens.height) : undefined;
+	const lines = [
+		"## Frame cost",
+		"",
+		`Frames of ${f.width} × ${f.height}` +
+			(ppt ? ` (the screenshots' framing, ${f1(ppt)} pixels a texel at the centre)` : "") +
+			`: the median frame time of ${plural(f.frames, "frame")} (after two warm-up frames, which ` +
+			`compile a changed shader) per setting, view and round, ${plural(f.rounds.length, "round")} with the ` +
+			"settings interleaved. The table gives the median over rounds; each ratio is to 0 steps (the same " +
+			"material, the march compiled out) in the same round and view, with the smallest and largest " +
+			"round's ratio. The sample covers the lower part of the grazing frame and all of the oblique one. " +
+			partLine(f, "Run"),
+		"",
+		"**The viewer's frame** (one sample into the float accumulation, then the display pass: what a " +
+			"frame of `Viewer.render` costs):",
+		"",
+		frameTable(doc, "sample"),
+		"",
+	];
+	if (f.modes.includes("direct"))
 		lines.push(
-			`### ${view.name}: ${view.thetaDeg}° from the normal`,
+			"**The material's pass alone** (the scene drawn straight to the canvas):",
 			"",
-			`| ${SCREEN_SETTINGS.map((s) => s.label).join(" | ")} |`,
-			`|${SCREEN_SETTINGS.map(() => "---|").join("")}`,
-			`| ${SCREEN_SETTINGS.map((s) => {
-				const shot = doc.screenshots.find((x) => x.view === view.name && x.setting === s.key);
-				return shot ? `![${view.name}, ${s.label}](${shot.file})` : "—";
-			}).join(" | ")} |`,
+			frameTable(doc, "direct"),
 			"",
 		);
-		const diffs = (doc.screenDifferences ?? []).filter((d) => d.view === view.name);
-		if (diffs.length) {
-			lines.push(
-				"| pictures compared | mean absolute difference (8-bit steps) | sample pixels changed by > 8 steps |",
-				"|---|---|---|",
-			);
-			for (const d of diffs)
-				lines.push(`| ${relativeDescription(d.a, d.b)} | ${f1(d.mean)} | ${pct(d.changed)} |`);
-			lines.push("");
-		}
+	for (const view of doc.views) {
+		const d = f.summary.steps8[`${view.name}/sample`];
+		const ds = f.summary["steps8-shadowing"][`${view.name}/sample`];
+		lines.push(
+			`- Issue 14's aim, a frame ≤ 1.3× at the default step count (8), ${view.name} view: ` +
+				`${f2(d.ratio)}× without shadowing, ${f2(ds.ratio)}× with it ` +
+				`(${d.ratio <= 1.3 && ds.ratio <= 1.3 ? "met" : "not met"} on SwiftShader).`,
+		);
 	}
-	lines.unshift(
-		`Each picture is the converged mean of ${o.samples} samples a pixel (stochastic filter, level 0: the ` +
-			`material has one level), ${o.width} × ${o.height}, of the relief material on a flat sample ` +
-			`(bench/between/planeGlb.js) at ${doc.views[0].pxPerTexel} screen pixels a texel at the centre, ` +
+	lines.push("");
+	return lines;
+}
+
+function screenSection(doc) {
+	const s = doc.screens;
+	const lines = [
+		"## Screenshots",
+		"",
+		`Each picture is the converged mean of ${s.samples} samples a pixel (stochastic filter, level 0: the ` +
+			`material has one level), ${s.width} × ${s.height}, of the relief material on a flat sample ` +
+			`(bench/between/planeGlb.js) at ${s.pxPerTexel} screen pixels a texel at the centre, ` +
 			`one light ${doc.lightThetaDeg}° from the normal, 90° in azimuth from the view. ` +
 			"0 steps is the viewer's path before issue 14 (the rectified tables read at the pixel's own uv, " +
 			"no march, no shadowing); 8 steps is the fit's default; 32 steps is close to converged. The " +
-			"differences are over the sample's pixels (not the background), of the displayed values.",
+			"differences are over the sample's pixels (not the background), of the displayed values. " +
+			partLine(s, "Run"),
 		"",
-	);
-	return lines.join("\n");
+	];
+	for (const view of doc.views) {
+		const cells = SCREEN_SETTINGS.map((setting) => {
+			const shot = s.shots.find((x) => x.view === view.name && x.setting === setting.key);
+			return shot ? `![${view.name}, ${setting.label}](${shot.file})` : "—";
+		});
+		lines.push(
+			`### ${view.name}: ${view.thetaDeg}° from the normal`,
+			"",
+			`| ${SCREEN_SETTINGS.map((x) => x.label).join(" | ")} |`,
+			`|${SCREEN_SETTINGS.map(() => "---|").join("")}`,
+			`| ${cells.join(" | ")} |`,
+			"",
+		);
+		const diffs = s.differences.filter((d) => d.view === view.name);
+		if (!diffs.length) continue;
+		lines.push(
+			"| pictures compared | mean absolute difference (8-bit steps) | sample pixels changed by > 8 steps |",
+			"|---|---|---|",
+		);
+		for (const d of diffs)
+			lines.push(`| ${label(d.a)} against ${label(d.b)} | ${f1(d.mean)} | ${pct(d.changed)} |`);
+		lines.push("");
+	}
+	return lines;
 }
 
 function reliefText(r) {
@@ -75,69 +122,43 @@ function reliefText(r) {
 	);
 }
 
+function command(doc) {
+	const s = doc.screens;
+	const f = doc.frames;
+	const parts = [];
+	if (s) parts.push(`--size ${s.width}x${s.height} --samples ${s.samples} --px-per-texel ${s.pxPerTexel}`);
+	else parts.push("--no-screens");
+	if (f) {
+		parts.push(`--time-size ${f.width}x${f.height} --frames ${f.frames} --rounds ${f.rounds.length}`);
+		if (f.modes.includes("direct")) parts.push("--direct");
+	} else parts.push("--no-frames");
+	return `npm run bench:relief-frame -- ${parts.join(" ")}`;
+}
+
 /** Markdown of a run's document (see benchReliefFrame.mjs for its fields). */
 export function reliefFrameReport(doc) {
-	const o = doc.options;
 	const relief = doc.materials.relief;
 	const flat = doc.materials.flat;
 	const lines = [
 		"# Relief between the measured directions: grazing views and frame cost (issue 14)",
 		"",
-		`Made by \`npm run bench:relief-frame -- --size ${o.width}x${o.height} --samples ${o.samples} ` +
-			`--frames ${o.frames} --rounds ${o.rounds}\` on ${doc.renderer}, ${doc.machine.cpus} CPU cores ` +
-			`(1-minute load average ${f1(doc.machine.loadAverage1Min)} at the start: other jobs were running); ` +
-			`${doc.date}; ${doc.wallSeconds} s in all.`,
+		`Made by \`${command(doc)}\` on ${doc.renderer}, ${doc.machine.cpus} CPU cores.`,
 		"",
 		"**These are SwiftShader figures: WebGL2 rendered on the CPU. No GPU was lent to this task**, so " +
 			"the milliseconds say nothing about a GPU's; the ratios say what the march and the horizon term add " +
 			"to the same shader on this renderer, where texture fetches and loops cost what they cost on a CPU.",
 		"",
-		`The material: the benchmark's independently made basket weave (bench/between/basket_weave.py) at ` +
+		"The material: the benchmark's independently made basket weave (bench/between/basket_weave.py) at " +
 			`${relief.texels.width}², fitted with \`spmm fit --parallax on --shadowing on --clusters 8 --lpca 2 ` +
 			"--levels 1` (reduced options, for speed) and packed at the full tier by " +
 			`bench/between/makeReliefMaterial.py: ${relief.model.maxLobes} lobes at most, residual ` +
 			`${relief.model.residual} with ${relief.model.lpcaComponents} LPCA components; ${reliefText(relief.relief)}. ` +
-			`For reference, a material without relief: ` +
-			`${flat.name} (${flat.texels.width}², ${flat.model.maxLobes} lobes, residual ${flat.model.residual} ` +
-			`with ${flat.model.lpcaComponents} components), on the same sample and views.`,
+			`For reference, a material without relief: ${flat.name} (${flat.texels.width}², ` +
+			`${flat.model.maxLobes} lobes, residual ${flat.model.residual} with ${flat.model.lpcaComponents} ` +
+			"components), on the same sample and views.",
 		"",
 	];
-	if (doc.frames) {
-		const ppt = doc.views[0].pxPerTexel * (o.timeHeight / o.height);
-		lines.push(
-			"## Frame cost",
-			"",
-			`Frames of ${o.timeWidth} × ${o.timeHeight} (the screenshots' framing, ${f1(ppt)} pixels a texel at ` +
-				`the centre): the median frame time of ${o.frames} frames (after two warm-up frames, which ` +
-				`compile a changed shader) per setting, view and round, ${o.rounds} rounds with the settings ` +
-				"interleaved. The table gives the median over rounds; each ratio is to 0 steps (the same material, " +
-				"the march compiled out) in the same round and view, with the smallest and largest round's ratio. " +
-				"The sample covers the lower part of the grazing frame and all of the oblique one.",
-			"",
-			"**The viewer's frame** (one sample into the float accumulation, then the display pass: what a " +
-				"frame of `Viewer.render` costs):",
-			"",
-			frameTable(doc, "sample"),
-			"",
-		);
-		if (o.modes.includes("direct"))
-			lines.push(
-				"**The material's pass alone** (the scene drawn straight to the canvas):",
-				"",
-				frameTable(doc, "direct"),
-				"",
-			);
-		for (const view of doc.views) {
-			const d = doc.frames.steps8[`${view.name}/sample`];
-			const ds = doc.frames["steps8-shadowing"][`${view.name}/sample`];
-			lines.push(
-				`- Issue 14's aim, a frame ≤ 1.3× at the default step count (8), ${view.name} view: ` +
-					`${f2(d.ratio)}× without shadowing, ${f2(ds.ratio)}× with it ` +
-					`(${d.ratio <= 1.3 && ds.ratio <= 1.3 ? "met" : "not met"} on SwiftShader).`,
-			);
-		}
-		lines.push("");
-	}
-	if (doc.screenshots) lines.push("## Screenshots", "", screens(doc));
+	if (doc.frames) lines.push(...frameSection(doc));
+	if (doc.screens) lines.push(...screenSection(doc));
 	return `${lines.join("\n").trimEnd()}\n`;
 }

@@ -36,13 +36,14 @@ export function pngDifference(pathA, pathB, background) {
 
 /**
  * The differences the report lists, per view: each setting against 0 steps, 32 steps against 8
- * (has the march converged at the default?), and shadowing on against off at 8 steps.
+ * (has the march converged at the default?), and shadowing on against off; `shots` as
+ * benchReliefFrame.mjs keeps them ({view, setting, file}), the files in `dir`.
  */
-export function screenDifferences(doc, dir, background = [0x20, 0x24, 0x2a]) {
+export function screenDifferences(shots, views, dir, background = [0x20, 0x24, 0x2a]) {
 	const out = [];
-	for (const view of doc.views) {
-		const shots = Object.fromEntries(
-			doc.screenshots.filter((s) => s.view === view.name).map((s) => [s.setting, s.file]),
+	for (const view of views) {
+		const files = Object.fromEntries(
+			shots.filter((s) => s.view === view.name).map((s) => [s.setting, s.file]),
 		);
 		const pairs = [
 			["steps8", "steps0"],
@@ -52,12 +53,12 @@ export function screenDifferences(doc, dir, background = [0x20, 0x24, 0x2a]) {
 			["steps32-shadowing", "steps32"],
 		];
 		for (const [a, b] of pairs) {
-			if (!shots[a] || !shots[b]) continue;
+			if (!files[a] || !files[b]) continue;
 			out.push({
 				view: view.name,
 				a,
 				b,
-				...pngDifference(join(dir, shots[b]), join(dir, shots[a]), background),
+				...pngDifference(join(dir, files[b]), join(dir, files[a]), background),
 			});
 		}
 	}

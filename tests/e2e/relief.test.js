@@ -170,7 +170,7 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 				}
 				const views = c.viewAngles.map((a) => a.toFixed(2)).join(" to ");
 				lines.push(
-					`${c.name} (views ${views} degrees): ${compared} of ${n} compared, ` +
+					`${c.name}, views at ${views} degrees: ${compared} of ${n} compared, ` +
 						`largest error / bound ${worstRatio.toFixed(3)}, ` +
 						`largest relative error ${worstRel.toExponential(2)}`,
 				);

@@ -104,11 +104,11 @@ def direction(elevation_deg, azimuth_deg):
 # (uv = (P.x, P.y) + offset: every case's uv crosses a whole number), light (elevation, azimuth;
 # the last one below the horizon: every value 0).
 CASES = (
-    ("near-normal views", (0.25, 0.5, 1.5), 0, 90, 36, (-0.2, 0.45), (35, 60)),
-    ("oblique views, 40 to 60 degrees", (-0.3, 0.2, 0.6), 45, 40, 24, (0.1, -0.3), (25, 250)),
+    ("near-normal", (0.25, 0.5, 1.5), 0, 90, 36, (-0.2, 0.45), (35, 60)),
+    ("oblique", (-0.3, 0.2, 0.6), 45, 40, 24, (0.1, -0.3), (25, 250)),
     ("grazing, 85 degrees", (0.0, 0.0, 0.05), 120, 5, 4, (0.3, 0.7), (15, 300)),
-    ("grazing, 89.9 degrees (azimuth 30)", (0.1, -0.2, 0.005), 30, 0.1, 0.06, (0, 0), (28, 170)),
-    ("grazing, 89.9 degrees (azimuth 200)", (0.3, 0.4, 0.002), 200, 0.1, 0.06, (-0.5, 1), (20, 90)),
+    ("grazing, 89.9 degrees, azimuth 30", (0.1, -0.2, 0.005), 30, 0.1, 0.06, (0, 0), (28, 170)),
+    ("grazing, 89.9 degrees, azimuth 200", (0.3, 0.4, 0.002), 200, 0.1, 0.06, (-0.5, 1), (20, 90)),
     ("the light below the horizon", (-0.3, 0.2, 0.6), 45, 40, 24, (0.1, -0.3), (-5, 30)),
 )
 

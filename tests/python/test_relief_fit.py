@@ -138,3 +138,23 @@ def test_off_skips_the_estimate(tmp_path, bonn):
         "modes": ["off", "auto"],
         "reason": "--parallax off",
     }
+
+
+def test_info_lists_the_relief(relief_fit, capsys):
+    """`spmm info` of the model and of the packed material: the relief's heights, shadowing and
+    (packed) march steps; a material without relief says so."""
+    _, model, packed = relief_fit
+    relief = load_relief(model)
+    assert main(["info", str(model)]) == 0
+    line = capsys.readouterr().out.splitlines()[-1]
+    assert line.startswith(f"  relief: heights up to {relief.height_max:.3g} texel widths")
+    assert f"shadowing (softness {relief.softness:g} rad)" in line
+    assert main(["info", str(packed)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1].endswith(", 8 march steps")
+    assert main(["info", str(packed), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["relief"]["steps"] == 8
+
+
+def test_info_of_a_flat_material_says_so(packed_dir, capsys):
+    assert main(["info", str(packed_dir)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "  relief: none (flat)"

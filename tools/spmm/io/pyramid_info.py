@@ -43,6 +43,7 @@ def describe_packed(folder):
         "lobeTableSize": manifest["model"]["lobeTableSize"],
         "bytesFetched": listed + (folder / "manifest.json").stat().st_size,
         "levels": levels,
+        "relief": manifest.get("relief"),
     }
 
 
@@ -51,9 +52,10 @@ def describe_model(path):
     it packs to, its clusters, lobes and LPCA components, and the fit report's PSNR against its
     filtered BTF (full reconstruction, measured and held-out pairs)."""
     from spmm.core.pyramid import atlas_rects
-    from spmm.io.archives import load_spmm_levels
+    from spmm.io.archives import load_relief, load_spmm_levels
 
     models, report = load_spmm_levels(path)
+    relief = load_relief(path)
     h, w = models[0].size
     rects, (atlas_w, atlas_h) = atlas_rects(w, h, len(models))
     pyramid = report.get("pyramid") or []
@@ -80,6 +82,14 @@ def describe_model(path):
         "texels": {"width": w, "height": h},
         "atlas": {"width": atlas_w, "height": atlas_h},
         "levels": levels,
+        "relief": None
+        if relief is None
+        else {
+            "heightMax": relief.height_max,
+            "shadowing": relief.shadowing,
+            "softness": relief.softness,
+            "reason": (report.get("relief") or {}).get("reason"),
+        },
     }
 
 
@@ -109,6 +119,19 @@ def level_lines(input_name, info):
             f"  level {e['level']}: {e['width']}×{e['height']} at ({e['x']}, {e['y']}), "
             f"{e['clusters']} clusters, {lobes}, {e['lpcaComponents']} LPCA, {psnr}"
         )
+    relief = info.get("relief")
+    if relief:
+        shadow = (
+            f"shadowing (softness {relief['softness']:g} rad)"
+            if relief["shadowing"]
+            else ("no shadowing")
+        )
+        march = f", {relief['steps']} march steps" if "steps" in relief else ""
+        lines.append(
+            f"  relief: heights up to {relief['heightMax']:.3g} texel widths, {shadow}{march}"
+        )
+    else:
+        lines.append("  relief: none (flat)")
     return lines
 
 
