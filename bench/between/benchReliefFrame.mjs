@@ -20,8 +20,7 @@ const USAGE = `usage: npm run bench:relief-frame -- [options]
   --size WxH          the screenshots' size (default 320x240)
   --samples N         samples a pixel of the screenshots (default 64)
   --time-size WxH     the timed frames' size, the same framing (default 200x150)
-  --frames N          frames timed per setting, view and round (default 5)
-  --rounds N          rounds over all the settings, interleaved (default 5)
+  --passes N          timing passes, each one frame of every setting in every view (default 25)
   --direct            also time the material's pass alone (the scene straight to the canvas)
   --px-per-texel N    screen pixels on a texel at the view's target in the screenshots (default 5)
   --material DIR      the packed relief material (default test-results/relief-basket/material,
@@ -31,7 +30,7 @@ const USAGE = `usage: npm run bench:relief-frame -- [options]
   --no-frames         no timing
   --out DIR           output folder (default bench/results/between; with --quick
                       test-results/relief-frame-quick)
-  --quick             a small, fast run (128x96, 4 spp, 2 frames, 1 round) that checks it runs
+  --quick             a small, fast run (128x96 and 64x48, 4 spp, 3 passes) that checks it runs
   --help              this text`;
 
 function parse(argv) {
@@ -41,8 +40,7 @@ function parse(argv) {
 		samples: 64,
 		timeWidth: 200,
 		timeHeight: 150,
-		frames: 5,
-		rounds: 5,
+		passes: 25,
 		modes: ["sample"],
 		pxPerTexel: 5,
 		material: join(REPO, "test-results/relief-basket/material"),
@@ -76,15 +74,13 @@ function parse(argv) {
 				timeWidth: 64,
 				timeHeight: 48,
 				samples: 4,
-				frames: 2,
-				rounds: 1,
+				passes: 3,
 			});
 		else if (a === "--size") [o.width, o.height] = size(a, next());
 		else if (a === "--time-size") [o.timeWidth, o.timeHeight] = size(a, next());
 		else if (a === "--direct") o.modes = ["sample", "direct"];
 		else if (a === "--samples") o.samples = Math.round(number(a, next()));
-		else if (a === "--frames") o.frames = Math.round(number(a, next()));
-		else if (a === "--rounds") o.rounds = Math.round(number(a, next()));
+		else if (a === "--passes") o.passes = Math.round(number(a, next()));
 		else if (a === "--px-per-texel") o.pxPerTexel = number(a, next());
 		else if (a === "--material") o.material = resolve(next());
 		else if (a === "--flat") o.flat = resolve(next());
@@ -158,10 +154,10 @@ try {
 		for (const view of loaded.views) {
 			for (const setting of SCREEN_SETTINGS) {
 				const t = Date.now();
-				const knobs = await page.call("benchSetting", "relief", setting.knobs);
+				const knobs = await page.call("benchSetting", setting.variant, setting.steps);
 				const file = screenFile(view, setting);
 				const size = { width: o.width, height: o.height, samples: o.samples };
-				const png = Buffer.from(await page.call("benchScreenshot", view.name, size), "base64");
+				const png = Buffer.from(await page.call("benchScreenshot", setting, view.name, size), "base64");
 				writeFileSync(join(o.out, file), png);
 				part.shots.push({ view: view.name, thetaDeg: view.thetaDeg, setting: setting.key, knobs, file });
 				log(`${file}: ${((Date.now() - t) / 1000).toFixed(1)} s`);
@@ -173,29 +169,24 @@ try {
 	if (o.timing) {
 		const started = Date.now();
 		const part = { date: doc.date, loadAverage1Min: load(), width: o.timeWidth, height: o.timeHeight };
-		Object.assign(part, { frames: o.frames, modes: o.modes, rounds: [] });
-		// Rounds interleave the settings, so that the machine's load (other jobs) drifts into
-		// every setting alike; each round's median per setting, and the ratio of the round's
-		// medians, are kept, and the run reports the median over rounds.
-		for (let r = 0; r < o.rounds; r++) {
-			const round = {};
-			for (const setting of TIMED_SETTINGS) {
-				const knobs = await page.call("benchSetting", setting.material, setting.knobs);
-				round[setting.key] = { knobs };
-				for (const view of loaded.views)
-					for (const mode of o.modes)
-						round[setting.key][`${view.name}/${mode}`] = await page.call(
-							"benchTime",
-							view.name,
-							o.frames,
-							mode,
-						);
-			}
-			part.rounds.push(round);
-			log(`round ${r + 1} of ${o.rounds} done at ${((Date.now() - started) / 1000).toFixed(0)} s`);
+		const names = loaded.views.map((v) => v.name);
+		const knobs = {};
+		for (const s of TIMED_SETTINGS) knobs[s.key] = await page.call("benchSetting", s.variant, s.steps);
+		// Two untimed frames of everything first: they compile each variant's program.
+		await page.call("benchPass", TIMED_SETTINGS, names, o.modes, 2);
+		// A pass is one frame of every setting in every view and mode, so that the load of the
+		// other jobs on the machine, which drifts over seconds, falls on every setting alike; the
+		// order turns by one setting a pass, so that none always follows the same one.
+		const passes = [];
+		for (let p = 0; p < o.passes; p++) {
+			const k = p % TIMED_SETTINGS.length;
+			const order = [...TIMED_SETTINGS.slice(k), ...TIMED_SETTINGS.slice(0, k)];
+			passes.push(await page.call("benchPass", order, names, o.modes));
+			if ((p + 1) % 5 === 0 || p + 1 === o.passes)
+				log(`pass ${p + 1} of ${o.passes} done at ${((Date.now() - started) / 1000).toFixed(0)} s`);
 		}
 		part.wallSeconds = Math.round((Date.now() - started) / 1000);
-		part.summary = summarise(part.rounds, loaded.views, o.modes);
+		Object.assign(part, { modes: o.modes, knobs, passes, summary: summarise(passes, names, o.modes) });
 		doc.frames = part;
 	}
 } finally {
@@ -215,29 +206,31 @@ if (existsSync(jsonPath)) {
 if (doc.screens) doc.screens.differences = screenDifferences(doc.screens.shots, doc.views, o.out);
 
 /**
- * {setting: {knobs, "view/mode": {ms, ratio, ratioMin, ratioMax}}}: the median over rounds of the
- * rounds' median frame times, and of their ratios to the relief material at 0 steps in the same
- * round, view and mode (with the smallest and largest round's ratio).
+ * {setting: {"view/mode": {ms, fastestMs, ratio, ratioLow, ratioHigh}}}: the median and the
+ * fastest of a setting's frame times over the passes, and the median of its ratio to 0 steps in
+ * the same pass, view and mode, with that ratio's quartiles (the spread the machine's load gives).
  */
-function summarise(rounds, views, modes) {
-	const median = (xs) => {
+function summarise(passes, names, modes) {
+	const quantile = (xs, q) => {
 		const s = [...xs].sort((a, b) => a - b);
-		const m = s.length >> 1;
-		return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+		const at = q * (s.length - 1);
+		const lo = Math.floor(at);
+		return s[lo] + (s[Math.min(lo + 1, s.length - 1)] - s[lo]) * (at - lo);
 	};
 	const out = {};
 	for (const setting of TIMED_SETTINGS) {
-		const entry = { label: setting.label, knobs: rounds[0][setting.key].knobs };
-		for (const view of views) {
+		const entry = {};
+		for (const name of names) {
 			for (const mode of modes) {
-				const key = `${view.name}/${mode}`;
-				const ms = rounds.map((r) => r[setting.key][key]);
-				const ratios = rounds.map((r) => r[setting.key][key] / r.steps0[key]);
+				const key = `${name}/${mode}`;
+				const ms = passes.map((p) => p[setting.key][key]);
+				const ratios = passes.map((p) => p[setting.key][key] / p.steps0[key]);
 				entry[key] = {
-					ms: median(ms),
-					ratio: median(ratios),
-					ratioMin: Math.min(...ratios),
-					ratioMax: Math.max(...ratios),
+					ms: quantile(ms, 0.5),
+					fastestMs: Math.min(...ms),
+					ratio: quantile(ratios, 0.5),
+					ratioLow: quantile(ratios, 0.25),
+					ratioHigh: quantile(ratios, 0.75),
 				};
 			}
 		}

@@ -119,6 +119,45 @@ def table_values(table, relief, size, light_dirs, view_dirs, wi, wo, shadow_vis=
     return out
 
 
+def table_reprojected(btf, relief, wi, wo):
+    """(T, N, 3) parallax-compensated interpolation of the raw table, resampled once: the pixel
+    marches to its surface point s (view wo), and each of the 3 measured view vertices b of wo
+    reads the raw BTF bilinearly where s appears in that view's images, s − h(s)·t(v_b), with the
+    renderer's 9 weights. At a measured view this reads the pixel's own value (exact up to the
+    march); no rectified copy is resampled again (FACTS.md, "Parallax and resampling")."""
+    from spmm.core.baselines import direction_ids
+    from spmm.core.observed_scores import bilinear_stencil
+    from spmm.core.relief import surface_points, texel_centres
+
+    h, w = btf.size
+    n_v = len(btf.view_dirs)
+    flat = btf.abrdf.reshape(h * w, len(btf.light_dirs) * n_v, 3)
+    lid, lw = direction_ids(btf.light_dirs, wi)
+    vid, vw = direction_ids(btf.view_dirs, wo)
+    uv0 = texel_centres(btf.size)
+    height = relief.height.reshape(-1)
+    out = np.zeros((h * w, len(wi), 3))
+    for k in range(len(wi)):
+        s = surface_points(relief, uv0, wo[k])
+        f = s % 1.0
+        # the surface point's height: bilinear in the height field at s (the march's own lookup)
+        hi, hw = bilinear_stencil(f, btf.size)
+        hs = sum(hw[j] * height[hi[j]] for j in range(4))
+        for b in range(3):
+            if vw[k, b] == 0:
+                continue
+            v = btf.view_dirs[vid[k, b]]
+            t = np.array([v[0] / v[2] / w, v[1] / v[2] / h]) if v[2] > 0 else np.zeros(2)
+            index, weight = bilinear_stencil(s - hs[:, None] * t, btf.size)
+            for a in range(3):
+                if lw[k, a] == 0:
+                    continue
+                pair = lid[k, a] * n_v + vid[k, b]
+                sample = sum(weight[j, :, None] * flat[index[j], pair] for j in range(4))
+                out[:, k] += lw[k, a] * vw[k, b] * sample
+    return out
+
+
 def table_predictors(btf, estimated):
     """{name: fn(wi, wo)}: the rectified tables of the estimated and the true height, and the
     true height with its horizon visibility, read between the samples (no fit)."""
@@ -186,6 +225,10 @@ def run_tables(name, size, log):
             predictors[key] = table_values(
                 table, r, btf.size, btf.light_dirs, btf.view_dirs, wi, wo, vis
             )
+        truth_relief = tables["table_parallax_true"][1]
+        predictors["table_reprojected_true"] = table_reprojected(btf, truth_relief, wi, wo)
+        if relief is not None:
+            predictors["table_reprojected_estimated"] = table_reprojected(btf, relief, wi, wo)
         scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
         scores[category]["pairs"] = len(wi)
     truth = tables["table_parallax_true"][1]
@@ -202,59 +245,79 @@ def run_tables(name, size, log):
     }
 
 
-def run_material(name, size, quick, log):
+def run_material(name, size, quick, log, rectified=False):
+    """The fitted study: today's fit, read as today and with reprojection on the estimated
+    height (spmm.core.reprojection: no second fit), and with `rectified` the rectified-relief
+    fit of spmm fit --parallax on as well (a second fit)."""
+    from spmm.core.height_estimate import estimate_height
+    from spmm.core.relief import Relief
+    from spmm.core.reprojection import reprojected_values
+
     t0 = time.perf_counter()
     btf = render_btf(name, size)
     log(f"{name} {size}²: BTF rendered in {time.perf_counter() - t0:.0f} s")
     today, _, _, today_s = fit(btf, quick, False)
     log(f"  today's fit {today_s:.0f} s")
-    model, relief, decision, relief_s = fit(btf, quick, True)
-    log(f"  relief fit {relief_s:.0f} s: {decision.get('reason')}")
+    estimate = estimate_height(btf)
+    height = Relief(estimate.height) if estimate.registered else None
+    log(f"  height in {estimate.seconds:.0f} s: {estimate.reason}")
+    model, relief, decision, relief_s = None, None, {}, None
+    if rectified:
+        model, relief, decision, relief_s = fit(btf, quick, True)
+        log(f"  rectified relief fit {relief_s:.0f} s: {decision.get('reason')}")
     exact_fn = procedural_exact(btf.meta)
     texels = np.arange(size * size)
     peak = float(np.max(btf.abrdf))
     sets = pair_sets(btf, 14)
-    tables = table_predictors(btf, relief)
+    tables = table_predictors(btf, height)
     scores = {}
     for category in CATEGORIES:
         wi, wo = sets[category]
         exact = exact_fn(wi, wo)
         args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
         predictors = {
-            "spmm_relief": rendered_values(model, relief, texels, btf.size, wi, wo),
-            "spmm_relief_bilinear": rendered_values(
-                model, relief, texels, btf.size, wi, wo, "bilinear"
-            ),
             "spmm_today": rendered_values(today, None, texels, btf.size, wi, wo),
             "raw_interpolation": raw_interpolation(*args),
             "nearest_pair": nearest_pair(*args),
+            "table_reprojected_true": table_reprojected(
+                btf, tables["table_parallax_true"][1], wi, wo
+            ),
         }
-        for key, (table, r, vis) in tables.items():
-            predictors[key] = table_values(
-                table, r, btf.size, btf.light_dirs, btf.view_dirs, wi, wo, vis
+        if height is not None:
+            predictors["spmm_reprojected"] = reprojected_values(
+                today, height, texels, btf.size, wi, wo
+            )
+            predictors["table_reprojected_estimated"] = table_reprojected(btf, height, wi, wo)
+        if model is not None:
+            predictors["spmm_relief"] = rendered_values(model, relief, texels, btf.size, wi, wo)
+            predictors["spmm_relief_bilinear"] = rendered_values(
+                model, relief, texels, btf.size, wi, wo, "bilinear"
             )
         scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
         scores[category]["pairs"] = len(wi)
     level = level_names(today)[-1]
+    h, w = btf.size
     out = {
         "material": name,
         "size": size,
         "scores_db": scores,
         "bytes": {
             "today": packed_bytes(today, level),
-            "relief": packed_bytes(model, level) + relief_bytes(model, relief),
+            "reprojected": packed_bytes(today, level) + (h * w * 2 if height else 0),
         },
-        "fit_s": {"today": today_s, "relief": relief_s},
-        "relief": {
-            k: v
-            for k, v in decision.items()
-            if k in ("parallax", "shadowing", "softness", "reason")
-        },
-        "height_max_texels": float(relief.height_max) if relief is not None else 0.0,
+        "fit_s": {"today": today_s, "reprojected": today_s + estimate.seconds},
+        "height_reason": estimate.reason,
+        "height_max_texels": float(height.height_max) if height is not None else 0.0,
         "true_height_max_texels": float(tables["table_parallax_true"][1].height_max),
-        "height_rms_error_texels": height_error(relief, tables["table_parallax_true"][1]),
-        "held_out_proxy_psnr_db": decision.get("held_out_proxy_psnr_db"),
+        "height_rms_error_texels": height_error(height, tables["table_parallax_true"][1]),
     }
+    if model is not None:
+        out["bytes"]["relief"] = packed_bytes(model, level) + relief_bytes(model, relief)
+        out["fit_s"]["relief"] = relief_s
+        out["relief"] = {
+            k: decision.get(k) for k in ("parallax", "shadowing", "softness", "reason")
+        }
+        out["held_out_proxy_psnr_db"] = decision.get("held_out_proxy_psnr_db")
     log(f"  {json.dumps(scores)}")
     return out
 
@@ -266,6 +329,11 @@ def main(argv=None):
     p.add_argument("--basket-sizes", default="32,64", help="sizes of the basket weave")
     p.add_argument("--out", default=str(ROOT / "bench" / "results" / "between"))
     p.add_argument("--quick", action="store_true", help="16² basket weave only, small fits")
+    p.add_argument(
+        "--rectified",
+        action="store_true",
+        help="also fit the rectified-relief SPMM (spmm fit --parallax on; a second fit)",
+    )
     p.add_argument(
         "--table-only",
         action="store_true",
@@ -297,7 +365,7 @@ def main(argv=None):
         if args.table_only:
             done.append(run_tables(name, size, log))
         else:
-            done.append(run_material(name, size, args.quick, log))
+            done.append(run_material(name, size, args.quick, log, args.rectified))
         tmp = results_file.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(done, indent=1) + "\n")
         tmp.replace(results_file)  # a run cut short keeps every finished material

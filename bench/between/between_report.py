@@ -10,7 +10,8 @@ CATEGORY_NAMES = {
     "near_mirror": "near mirror",
 }
 PREDICTORS = {
-    "spmm_relief": "SPMM full, relief (issue 14), nearest texel",
+    "spmm_reprojected": "SPMM full, reprojected on the estimated height (issue 14)",
+    "spmm_relief": "SPMM full, rectified relief fit, nearest texel",
     "spmm_relief_bilinear": "SPMM full, relief, bilinear after shading",
     "spmm_today": "SPMM full, today (no relief)",
     "raw_interpolation": "raw BTF, 9-weight interpolation",
@@ -18,6 +19,8 @@ PREDICTORS = {
     "table_parallax_estimated": "table only: rectified (estimated height), 9 weights",
     "table_parallax_true": "table only: rectified (true height), 9 weights",
     "table_parallax_shadow_true": "table only: true height + horizon visibility",
+    "table_reprojected_estimated": "table only: reprojected per view vertex (estimated height)",
+    "table_reprojected_true": "table only: reprojected per view vertex (true height)",
 }
 AIMS = {"interior": 6.0, "beyond_75": 3.0, "near_mirror": 3.0}
 
@@ -50,37 +53,33 @@ def table(result, gains=("spmm_relief", "spmm_relief_bilinear")):
     return "\n".join(lines)
 
 
-def aims(results):
-    """Lines: each aim of the issue, met or not, per material and size."""
+def aims(results, key="spmm_reprojected"):
+    """Lines: each aim of the issue for predictor `key`, met or not, per material and size."""
     out = []
     for r in results:
         s = r["scores_db"]
+        if key not in s["measured"]:
+            out.append(f"- **{r['material']} {r['size']}²**: no height ({r['height_reason']})")
+            continue
         parts = []
         for c, need in AIMS.items():
-            gain = s[c]["spmm_relief"] - s[c]["raw_interpolation"]
+            gain = s[c][key] - s[c]["raw_interpolation"]
             parts.append(
                 f"{CATEGORY_NAMES[c]} {gain:+.1f} dB (aim +{need:g}: "
                 f"{'met' if gain >= need else 'not met'})"
             )
-        loss = s["measured"]["spmm_today"] - s["measured"]["spmm_relief"]
+        loss = s["measured"]["spmm_today"] - s["measured"][key]
         parts.append(
-            f"measured {s['measured']['spmm_relief']:.1f} dB, {loss:+.1f} dB below "
-            f"today (aim ≤ 0.5: {'met' if loss <= 0.5 else 'not met'})"
+            f"measured {s['measured'][key]:.1f} dB, {loss:+.2f} dB below today (aim ≤ 0.5: "
+            f"{'met' if loss <= 0.5 else 'not met'}; ≥ 36 dB: "
+            f"{'met' if s['measured'][key] >= 36 else 'not met'})"
         )
-        size = r["bytes"]["relief"] / r["bytes"]["today"] - 1
-        fit = r["fit_s"]["relief"] / r["fit_s"]["today"]
+        variant = "reprojected" if key == "spmm_reprojected" else "relief"
+        size = r["bytes"][variant] / r["bytes"]["today"] - 1
+        fit = r["fit_s"][variant] / r["fit_s"]["today"]
         parts.append(f"bytes {size:+.1%} (aim ≤ +10 %), fit time {fit:.2f}× (aim ≤ 1.5×)")
         out.append(f"- **{r['material']} {r['size']}²**: " + "; ".join(parts))
     return out
-
-
-TABLE_COLOURS = {
-    "table_parallax_shadow_true": "#8c2a1c",
-    "table_parallax_true": "#c0392b",
-    "table_parallax_estimated": "#d98c5f",
-    "raw_interpolation": "#2a5c8c",
-    "nearest_pair": "#9bb7d4",
-}
 
 
 def plot(results, path, colours=None):
@@ -91,25 +90,30 @@ def plot(results, path, colours=None):
     import numpy as np
 
     cats = list(CATEGORY_NAMES)[1:]
+    colours = colours or FIT_COLOURS
+    keys = [k for k in colours if any(k in r["scores_db"]["interior"] for r in results)]
     fig, axes = plt.subplots(
-        1, len(cats), figsize=(4.2 * len(cats), 0.35 * len(results) + 2.4), sharey=True
+        1,
+        len(cats),
+        figsize=(4.2 * len(cats), 0.45 * len(results) * len(keys) / 4 + 2.4),
+        sharey=True,
     )
     labels = [f"{r['material']} {r['size']}²" for r in results]
     y = np.arange(len(results))
-    colours = colours or {
-        "spmm_relief": "#8c2a1c",
-        "spmm_relief_bilinear": "#c0392b",
-        "spmm_today": "#d98c5f",
-        "raw_interpolation": "#2a5c8c",
-        "nearest_pair": "#9bb7d4",
-    }
+    bar = 0.8 / len(keys)
     for ax, c in zip(axes, cats, strict=True):
-        for k, (key, colour) in enumerate(colours.items()):
-            values = [r["scores_db"][c][key] for r in results]
-            ax.barh(y + (k - 2) * 0.16, values, 0.16, color=colour, label=PREDICTORS[key])
+        for k, key in enumerate(keys):
+            values = [r["scores_db"][c].get(key, np.nan) for r in results]
+            ax.barh(
+                y + (k - (len(keys) - 1) / 2) * bar,
+                values,
+                bar,
+                color=colours[key],
+                label=PREDICTORS[key],
+            )
         ax.set_title(CATEGORY_NAMES[c])
         ax.set_xlabel("PSNR against exact values (dB)")
-        lo = min(min(r["scores_db"][c][key] for key in colours) for r in results)
+        lo = np.nanmin([[r["scores_db"][c].get(key, np.nan) for key in keys] for r in results])
         ax.set_xlim(max(0, lo - 3), None)
     axes[0].set_yticks(y, labels)
     axes[0].invert_yaxis()
@@ -117,6 +121,27 @@ def plot(results, path, colours=None):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+FIT_COLOURS = {
+    "spmm_reprojected": "#8c2a1c",
+    "spmm_relief": "#e07b39",
+    "spmm_today": "#d9b25f",
+    "table_reprojected_true": "#6a3d9a",
+    "raw_interpolation": "#2a5c8c",
+    "nearest_pair": "#9bb7d4",
+}
+
+
+TABLE_COLOURS = {
+    "table_reprojected_estimated": "#6a3d9a",
+    "table_reprojected_true": "#b39ddb",
+    "table_parallax_shadow_true": "#8c2a1c",
+    "table_parallax_true": "#c0392b",
+    "table_parallax_estimated": "#d98c5f",
+    "raw_interpolation": "#2a5c8c",
+    "nearest_pair": "#9bb7d4",
+}
 
 
 def write_report(results, tables, out):
@@ -142,21 +167,27 @@ def write_report(results, tables, out):
         "",
     ]
     for r in results:
-        d = r["relief"]
-        parts += [
-            f"## {r['material']}, {r['size']}² texels",
-            "",
-            table(r),
-            "",
-            f"Relief: {d.get('reason')}; height max {r['height_max_texels']:.2f} texels "
-            f"(true {r['true_height_max_texels']:.2f}, RMS error up to the offset "
-            f"{r['height_rms_error_texels']}); "
-            f"bytes {r['bytes']['today']:,} → {r['bytes']['relief']:,}; fit "
-            f"{r['fit_s']['today']:.0f} s → {r['fit_s']['relief']:.0f} s. Held-out proxy "
-            f"(table interpolation, spmm.core.relief_choice): "
-            f"`{json.dumps(r['held_out_proxy_psnr_db'])}`.",
-            "",
-        ]
+        gains = (
+            "spmm_reprojected",
+            "spmm_relief",
+            "spmm_relief_bilinear",
+            "table_reprojected_estimated",
+            "table_reprojected_true",
+        )
+        text = (
+            f"Height: {r['height_reason']}; max {r['height_max_texels']:.2f} texels (true "
+            f"{r['true_height_max_texels']:.2f}, RMS error up to the offset "
+            f"{r['height_rms_error_texels']}); bytes {r['bytes']['today']:,} today, "
+            f"{r['bytes']['reprojected']:,} reprojected; fit {r['fit_s']['today']:.0f} s, "
+            f"+ height {r['fit_s']['reprojected'] - r['fit_s']['today']:.0f} s."
+        )
+        if "relief" in r:
+            text += (
+                f" Rectified relief fit: {r['relief'].get('reason')}, "
+                f"{r['bytes']['relief']:,} bytes, {r['fit_s']['relief']:.0f} s; held-out proxy "
+                f"`{json.dumps(r['held_out_proxy_psnr_db'])}`."
+            )
+        parts += [f"## {r['material']}, {r['size']}² texels", "", table(r, gains), "", text, ""]
     if tables:
         parts += [
             "## Table only (no fit)",
@@ -175,8 +206,16 @@ def write_report(results, tables, out):
             parts += [
                 f"### {r['material']}, {r['size']}² texels",
                 "",
-                table(r, ("table_parallax_estimated", "table_parallax_true",
-                          "table_parallax_shadow_true")),
+                table(
+                    r,
+                    (
+                        "table_parallax_estimated",
+                        "table_parallax_true",
+                        "table_parallax_shadow_true",
+                        "table_reprojected_estimated",
+                        "table_reprojected_true",
+                    ),
+                ),
                 "",
                 f"Height: {r['height_reason']}; max {r['height_max_texels']:.2f} texels (true "
                 f"{r['true_height_max_texels']:.2f}; RMS error up to the offset "

@@ -101,7 +101,9 @@ def main(argv=None):
     manifest = json.loads((material / "manifest.json").read_text())
     relief = manifest.get("relief")
     if not relief:
-        sys.exit(f"makeReliefMaterial: {material / 'manifest.json'}: no field relief; the fit dropped it")
+        sys.exit(
+            f"makeReliefMaterial: {material / 'manifest.json'}: no field relief; the fit dropped it"
+        )
     print(json.dumps(relief))
 
 

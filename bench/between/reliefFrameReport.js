@@ -8,7 +8,7 @@ const f0 = (x) => x.toFixed(0);
 const f1 = (x) => x.toFixed(1);
 const f2 = (x) => x.toFixed(2);
 const pct = (x) => `${(100 * x).toFixed(0)} %`;
-const plural = (n, word) => `${n} ${word}${n === 1 ? "" : "s"}`;
+const plural = (n, one, many) => `${n} ${n === 1 ? one : many}`;
 const label = (key) => [...SCREEN_SETTINGS, ...TIMED_SETTINGS].find((s) => s.key === key)?.label ?? key;
 
 function partLine(part, name) {
@@ -19,13 +19,15 @@ function partLine(part, name) {
 }
 
 function frameTable(doc, mode) {
-	const head = doc.views.map((v) => `${v.name} (${v.thetaDeg}°) ms | × 0 steps (rounds' range)`);
+	const head = doc.views.map(
+		(v) => `${v.name} (${v.thetaDeg}°): median ms (fastest) | × 0 steps (quartiles)`,
+	);
 	const rows = [`| setting | ${head.join(" | ")} |`, `|---|${doc.views.map(() => "---|---|").join("")}`];
 	for (const setting of TIMED_SETTINGS) {
 		const entry = doc.frames.summary[setting.key];
 		const cells = doc.views.map((v) => {
 			const e = entry[`${v.name}/${mode}`];
-			return `${f0(e.ms)} | ${f2(e.ratio)} (${f2(e.ratioMin)}–${f2(e.ratioMax)})`;
+			return `${f0(e.ms)} (${f0(e.fastestMs)}) | ${f2(e.ratio)} (${f2(e.ratioLow)}–${f2(e.ratioHigh)})`;
 		});
 		rows.push(`| ${setting.label} | ${cells.join(" | ")} |`);
 	}
@@ -40,12 +42,13 @@ function frameSection(doc) {
 		"",
 		`Frames of ${f.width} × ${f.height}` +
 			(ppt ? ` (the screenshots' framing, ${f1(ppt)} pixels a texel at the centre)` : "") +
-			`: the median frame time of ${plural(f.frames, "frame")} (after two warm-up frames, which ` +
-			`compile a changed shader) per setting, view and round, ${plural(f.rounds.length, "round")} with the ` +
-			"settings interleaved. The table gives the median over rounds; each ratio is to 0 steps (the same " +
-			"material, the march compiled out) in the same round and view, with the smallest and largest " +
-			"round's ratio. The sample covers the lower part of the grazing frame and all of the oblique one. " +
-			partLine(f, "Run"),
+			`, ${plural(f.passes.length, "pass", "passes")}: each pass times one frame of every setting in every view, ` +
+			"one after the other (each compiled variant is a material of its own in the page, so that none " +
+			"recompiles; the step count is a uniform), after two untimed frames of each. The table gives the " +
+			"median frame time over the passes (and the fastest), and the median over passes of the ratio to 0 " +
+			"steps (the same material, the march compiled out) in the same pass and view, with its quartiles: " +
+			"the spread the load of the other jobs gives. The sample covers the lower part of the grazing " +
+			`frame and all of the oblique one. ${partLine(f, "Run")}`,
 		"",
 		"**The viewer's frame** (one sample into the float accumulation, then the display pass: what a " +
 			"frame of `Viewer.render` costs):",
@@ -129,7 +132,7 @@ function command(doc) {
 	if (s) parts.push(`--size ${s.width}x${s.height} --samples ${s.samples} --px-per-texel ${s.pxPerTexel}`);
 	else parts.push("--no-screens");
 	if (f) {
-		parts.push(`--time-size ${f.width}x${f.height} --frames ${f.frames} --rounds ${f.rounds.length}`);
+		parts.push(`--time-size ${f.width}x${f.height} --passes ${f.passes.length}`);
 		if (f.modes.includes("direct")) parts.push("--direct");
 	} else parts.push("--no-frames");
 	return `npm run bench:relief-frame -- ${parts.join(" ")}`;

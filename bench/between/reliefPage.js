@@ -1,17 +1,19 @@
 import { Viewer } from "../../src/viewer/Viewer.js";
 import { median } from "../filtering/imageMetrics.js";
 import { planeGlb } from "./planeGlb.js";
+import { VARIANTS } from "./reliefSettings.js";
 import { LIGHT, RELIEF_LIGHTS, reliefViews } from "./reliefViews.js";
 
 // Browser side of `npm run bench:relief-frame` (bench/between/benchReliefFrame.mjs drives it):
-// two flat samples (bench/between/planeGlb.js) at the same place, one with the relief material
-// (issue 14), one with a material without relief for reference; one is shown at a time, so that
-// both cover the same pixels. The relief material's knobs parallaxSteps and shadowing change
-// between frames (docs/scene.md, "Relief").
+// one flat sample (bench/between/planeGlb.js) per compiled variant of the relief material (issue
+// 14: the march compiled out, the march, the march with the horizon shadowing) and one with a
+// material without relief, all at the same place; one is shown at a time, so that each covers
+// the same pixels. Each variant is a material of its own id (the same URL: the viewer fetches it
+// once), so that going from one to another never recompiles: a frame of each can follow a frame
+// of another. The step count is a uniform (docs/scene.md, "Relief").
 const canvas = document.getElementById("viewer");
 let viewer;
 let views;
-const MATERIALS = ["relief", "flat"];
 
 function setView(name) {
 	const view = views.find((v) => v.name === name);
@@ -20,34 +22,24 @@ function setView(name) {
 	return view;
 }
 
-/** Shows the plane of material `which` ("relief" or "flat") alone. */
-function show(which) {
-	if (!MATERIALS.includes(which)) throw new Error(`no material ${which}; there are ${MATERIALS.join(", ")}`);
-	for (const id of MATERIALS) viewer.models.get(id).root.visible = id === which;
-	viewer.requestRender();
-}
-
 /**
- * Loads both samples and materials into a viewer of width × height (the timed frames' size);
- * the views put `pxPerTexel` screen pixels on a texel at a canvas `screenHeight` pixels high
- * (the screenshots'): the same framing at every size.
+ * Loads the samples and materials into a viewer of width × height (the timed frames' size); the
+ * views put `pxPerTexel` screen pixels on a texel at a canvas `screenHeight` pixels high (the
+ * screenshots'): the same framing at every size.
  */
 window.benchLoad = async ({ width, height, screenHeight, reliefUrl, flatUrl, pxPerTexel }) => {
 	viewer = new Viewer(canvas, { width, height, pixelRatio: 1 });
+	viewer.setLights(RELIEF_LIGHTS);
 	const manifests = {};
-	for (const [id, url] of [
-		["relief", reliefUrl],
-		["flat", flatUrl],
-	]) {
+	for (const [id, variant] of Object.entries(VARIANTS)) {
 		await viewer.loadModel({ id, bytes: planeGlb({ slot: "fabric" }) });
-		manifests[id] = await viewer.loadMaterial(id, new URL(url, location.href).href);
+		const url = new URL(variant.material === "flat" ? flatUrl : reliefUrl, location.href).href;
+		manifests[variant.material] = await viewer.loadMaterial(id, url, { knobs: variant.knobs });
 		viewer.assignMaterial(id, "fabric", id);
 	}
-	viewer.setLights(RELIEF_LIGHTS);
 	const m = manifests.relief;
 	const texelMetres = m.physicalSize.widthMm / m.texels.width / 1000;
 	views = reliefViews({ texelMetres, height: screenHeight, pxPerTexel });
-	show("relief");
 	const gl = viewer.renderer.getContext();
 	const info = gl.getExtension("WEBGL_debug_renderer_info");
 	return {
@@ -67,47 +59,75 @@ window.benchLoad = async ({ width, height, screenHeight, reliefUrl, flatUrl, pxP
 				},
 			]),
 		),
-		defaultKnobs: viewer.effectiveKnobs("relief"),
+		variantKnobs: Object.fromEntries(Object.keys(VARIANTS).map((id) => [id, viewer.effectiveKnobs(id)])),
 	};
 };
 
 /**
- * Puts material `which` on show with the relief knobs {parallaxSteps, shadowing} (ignored by the
- * flat material, which has no relief); returns what the shown material compiles with.
+ * Shows variant `id` alone, with `steps` march steps where it marches; returns what it compiles
+ * with (a step count above 0 on a marching variant is a uniform: no recompile).
  */
-window.benchSetting = (which, knobs) => {
-	show(which);
-	if (which === "relief") viewer.setMaterialKnobs("relief", knobs);
-	return viewer.effectiveKnobs(which);
-};
+function show(id, steps) {
+	if (!VARIANTS[id]) throw new Error(`no variant ${id}; there are ${Object.keys(VARIANTS).join(", ")}`);
+	for (const other of Object.keys(VARIANTS)) viewer.models.get(other).root.visible = other === id;
+	if (VARIANTS[id].knobs.parallaxSteps > 0) viewer.setMaterialKnobs(id, { parallaxSteps: steps });
+	return viewer.effectiveKnobs(id);
+}
+
+window.benchSetting = (id, steps) => show(id, steps);
 
 /**
- * Median wall time (ms) of `frames` frames of `view` after two warm-up frames (they compile a
- * changed shader): "direct" renders the scene straight to the canvas (the material's pass alone);
- * "sample" is the viewer's frame, one sample through the accumulation and display passes. A
- * one-pixel readPixels waits for the frame to finish (bench/filtering/filteringPage.js' timing).
+ * Wall time (ms) of one frame of `view` with setting {variant, steps}: "direct" renders the scene
+ * straight to the canvas (the material's pass alone); "sample" is the viewer's frame, one sample
+ * through the accumulation and display passes. A one-pixel readPixels waits for the frame to
+ * finish (bench/filtering/filteringPage.js' timing).
  */
-window.benchTime = (name, frames, mode) => {
+function frameMs(name, mode) {
 	setView(name);
 	const gl = viewer.renderer.getContext();
 	const pixel = new Uint8Array(4);
-	const times = [];
-	for (let f = -2; f < frames; f++) {
-		const start = performance.now();
-		if (mode === "direct") {
-			viewer.renderer.setRenderTarget(null);
-			viewer.renderer.render(viewer.scene, viewer.camera);
-		} else {
-			viewer.renderSamples(1);
-		}
-		gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-		if (f >= 0) times.push(performance.now() - start);
+	const start = performance.now();
+	if (mode === "direct") {
+		viewer.renderer.setRenderTarget(null);
+		viewer.renderer.render(viewer.scene, viewer.camera);
+	} else {
+		viewer.renderSamples(1);
 	}
+	gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+	return performance.now() - start;
+}
+
+/**
+ * One pass of the timing: a frame of every setting ([{key, variant, steps}]) in every view and
+ * mode, the settings in the order given; {key: {"view/mode": ms}}. `warmUp` frames of each
+ * first, untimed (the first compiles its variant's program).
+ */
+window.benchPass = (settings, viewNames, modes, warmUp = 0) => {
+	const out = {};
+	for (const s of settings) {
+		show(s.variant, s.steps);
+		out[s.key] = {};
+		for (const name of viewNames)
+			for (const mode of modes) {
+				for (let i = 0; i < warmUp; i++) frameMs(name, mode);
+				out[s.key][`${name}/${mode}`] = frameMs(name, mode);
+			}
+	}
+	return out;
+};
+
+/** The median of a setting's frame times over `frames` frames (for a check by hand). */
+window.benchTime = (setting, name, frames, mode) => {
+	show(setting.variant, setting.steps);
+	frameMs(name, mode);
+	const times = [];
+	for (let f = 0; f < frames; f++) times.push(frameMs(name, mode));
 	return median(times);
 };
 
-/** PNG bytes (base64) of `view` with the current setting, width × height, the mean of `samples` samples. */
-window.benchScreenshot = async (name, { width, height, samples }) => {
+/** PNG bytes (base64) of `view` with setting {variant, steps}, width × height, `samples` samples. */
+window.benchScreenshot = async (setting, name, { width, height, samples }) => {
+	show(setting.variant, setting.steps);
 	setView(name);
 	const bytes = await viewer.screenshot({ width, height, samples });
 	let binary = "";

@@ -3,20 +3,31 @@
 // march out: the shader of before issue 14 (shadowing comes back false there), the baseline of
 // every frame-time ratio; 8 is the fit's default recommendation.
 
+/**
+ * The compiled variants, one material id (and one sample) each in the page: the knobs they load
+ * with. A marching variant's step count changes as a uniform.
+ */
+export const VARIANTS = {
+	flat: { material: "flat", knobs: {} },
+	steps0: { material: "relief", knobs: { parallaxSteps: 0, shadowing: false } },
+	march: { material: "relief", knobs: { parallaxSteps: 8, shadowing: false } },
+	"march-shadowing": { material: "relief", knobs: { parallaxSteps: 8, shadowing: true } },
+};
+
 const relief = (steps, shadowing) => ({
 	key: `steps${steps}${shadowing ? "-shadowing" : ""}`,
 	label:
 		steps === 0 ? "0 steps (no march: before issue 14)" : `${steps} steps${shadowing ? " + shadowing" : ""}`,
-	material: "relief",
-	knobs: { parallaxSteps: steps, shadowing },
+	variant: steps === 0 ? "steps0" : shadowing ? "march-shadowing" : "march",
+	steps,
 });
 
-/** Timed, in this order each round (shadowing toggles recompile: twice a round). */
+/** Timed: a frame of each in turn, pass after pass. */
 export const TIMED_SETTINGS = [
-	{ key: "flat", label: "a material without relief (demo-weave)", material: "flat", knobs: {} },
+	{ key: "flat", label: "the material without relief", variant: "flat", steps: 0 },
 	relief(0, false),
 	...[4, 8, 16, 32].map((n) => relief(n, false)),
-	...[32, 16, 8, 4].map((n) => relief(n, true)),
+	...[4, 8, 16, 32].map((n) => relief(n, true)),
 ];
 
 /** Screenshots of each view. */
