@@ -14,7 +14,9 @@ export async function openFramePage(path = "/bench/frame.html") {
 	const server = await createServer({
 		root: REPO,
 		configFile: join(REPO, "vite.config.js"),
-		server: { port: 0, strictPort: false, host: "127.0.0.1" },
+		// No file watching and no HMR, as scripts/render/startServer.js: an edit of a source file
+		// in the checkout during a long run would reload the page and end the run.
+		server: { port: 0, strictPort: false, host: "127.0.0.1", watch: null, hmr: false },
 		logLevel: "warn",
 	});
 	let browser;

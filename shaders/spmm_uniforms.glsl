@@ -53,6 +53,11 @@ uniform float spmmHeightMax;
 uniform int spmmParallaxSteps;
 uniform int spmmParallaxRefinements;
 #endif
+#if SPMM_PARALLAX == 2
+// Relief method reprojection: view direction i's (x, y) at texel (i % 256, i / 256), RG32F
+// (src/material/viewPoints.js; z = sqrt(max(0, 1 - x^2 - y^2))).
+uniform highp sampler2D spmmViewPoints;
+#endif
 #if SPMM_SHADOWING
 uniform highp sampler2DArray spmmHorizon;
 uniform float spmmHorizonSoftness;

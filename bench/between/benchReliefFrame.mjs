@@ -127,6 +127,9 @@ for (const [flag, dir] of [
 const url = (dir) => `/${relative(REPO, join(dir, "manifest.json")).split("\\").join("/")}`;
 
 const jsonPath = join(o.out, "frame.json");
+// A run of one part (--no-screens, --no-frames) keeps the other part of the last run in OUT,
+// when that run showed the same material from the same views.
+const previous = existsSync(jsonPath) ? JSON.parse(readFileSync(jsonPath, "utf8")) : {};
 const page = await openFramePage("/bench/between/relief.html");
 const doc = {
 	date: new Date().toISOString().slice(0, 10),
@@ -165,6 +168,7 @@ try {
 		}
 		part.wallSeconds = Math.round((Date.now() - started) / 1000);
 		doc.screens = part;
+		save(); // a later failure keeps the pictures' document
 	}
 	if (o.timing) {
 		const started = Date.now();
@@ -189,21 +193,27 @@ try {
 		Object.assign(part, { modes: o.modes, knobs, passes, summary: summarise(passes, names, o.modes) });
 		doc.frames = part;
 	}
+	console.log(save());
 } finally {
 	await page.close();
 }
-// A run of one part (--no-screens, --no-frames) keeps the other part of the last run in OUT,
-// when that run showed the same material from the same views.
-if (existsSync(jsonPath)) {
-	const old = JSON.parse(readFileSync(jsonPath, "utf8"));
-	const same = old.material === doc.material && JSON.stringify(old.views) === JSON.stringify(doc.views);
+
+/** Writes OUT/frame.json and OUT/frame.md of what the run has (and kept); returns the report. */
+function save() {
+	const same =
+		previous.material === doc.material && JSON.stringify(previous.views) === JSON.stringify(doc.views);
 	for (const key of ["screens", "frames"]) {
-		if (doc[key] || !old[key]) continue;
-		if (same) doc[key] = old[key];
+		if ((o.screens && key === "screens") || (o.timing && key === "frames") || !previous[key]) continue;
+		if (same) doc[key] = previous[key];
 		else log(`${jsonPath}: its ${key} are of another material or views; left out`);
 	}
+	if (doc.screens) doc.screens.differences = screenDifferences(doc.screens.shots, doc.views, o.out);
+	writeFileSync(jsonPath, `${JSON.stringify(doc, null, 2)}\n`);
+	execFileSync(BIOME, ["format", "--write", "--no-errors-on-unmatched", jsonPath], { stdio: "ignore" });
+	const report = reliefFrameReport(doc);
+	writeFileSync(join(o.out, "frame.md"), report);
+	return report;
 }
-if (doc.screens) doc.screens.differences = screenDifferences(doc.screens.shots, doc.views, o.out);
 
 /**
  * {setting: {"view/mode": {ms, fastestMs, ratio, ratioLow, ratioHigh}}}: the median and the
@@ -238,9 +248,3 @@ function summarise(passes, names, modes) {
 	}
 	return out;
 }
-
-writeFileSync(jsonPath, `${JSON.stringify(doc, null, 2)}\n`);
-execFileSync(BIOME, ["format", "--write", "--no-errors-on-unmatched", jsonPath], { stdio: "ignore" });
-const report = reliefFrameReport(doc);
-writeFileSync(join(o.out, "frame.md"), report);
-console.log(report);

@@ -8,6 +8,7 @@ import { directionTexture } from "./directionTexture.js";
 import { fetchBytes, fetchJSON, parseJSON, urlName } from "./fetchFile.js";
 import { MAX_FILE_BYTES } from "./limits.js";
 import { validateManifest } from "./validateManifest.js";
+import { viewPointsTexture } from "./viewPoints.js";
 
 /**
  * Loads a packed SPMM material (manifest.json version 2, its textures and direction sets), in
@@ -131,12 +132,14 @@ export class SPMMAsset {
 		this.manifest = manifest;
 		this.textures = textures;
 		this.light = { ...light, texture: directionTexture(light) };
-		this.view = { ...view, texture: directionTexture(view) };
+		// The view directions' (x, y) (RG32F): relief method reprojection's spmmViewPoints (issue 14).
+		this.view = { ...view, texture: directionTexture(view), pointsTexture: viewPointsTexture(view.points) };
 	}
 
 	dispose() {
 		for (const t of Object.values(this.textures)) t.dispose();
 		for (const set of [this.light, this.view]) set.texture.dispose();
+		this.view.pointsTexture.dispose();
 	}
 }
 

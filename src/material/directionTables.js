@@ -1,5 +1,6 @@
 import { DIRECTIONS_VERSION } from "./constants.js";
 import { validateDirections } from "./validateManifest.js";
+import { viewPoints } from "./viewPoints.js";
 
 const FLOATS_PER_TRIANGLE = 16;
 
@@ -23,6 +24,7 @@ export const TABLE_WIDTH = 256;
  *
  * `sections` (the ivec4 of each set's section starts) and `shape` (the ivec3 grid resolution, map
  * resolution, K) are the shader's uniforms; a section's count is the gap to the next start.
+ * `points` holds the directions' (x, y) for relief method reprojection (src/material/viewPoints.js).
  * Errors name `where` and the field.
  */
 export function directionTables(doc, where = "directions") {
@@ -88,6 +90,7 @@ export function directionTables(doc, where = "directions") {
 		data,
 		sections,
 		shape: [doc.grid.resolution, doc.map.resolution, candidates],
+		points: viewPoints(doc.anglesDeg),
 	};
 }
 

@@ -1,5 +1,12 @@
 import { LOBE_FAMILIES } from "./lobeFamilies.js";
-import { FILTERS, MAX_PARALLAX_STEPS, QUALITY_PRESETS, RESIDUAL_MODES, spmmDefines } from "./spmmDefines.js";
+import {
+	FILTERS,
+	MAX_PARALLAX_STEPS,
+	QUALITY_PRESETS,
+	RESIDUAL_MODES,
+	reliefMethod,
+	spmmDefines,
+} from "./spmmDefines.js";
 
 // The two kinds of setting a material has (docs/scene.md). Knobs choose what the shader compiles
 // (a change recompiles it): how many lobes, which residual, how many LPCA components, which lobe
@@ -45,7 +52,7 @@ export function knobLimits(manifest) {
 		filter: Object.keys(FILTERS),
 		levels: manifest.levels?.length ?? 1,
 		parallaxSteps: manifest.relief ? MAX_PARALLAX_STEPS : 0,
-		shadowing: manifest.relief?.shadowing === true,
+		shadowing: manifest.relief?.shadowing === true && reliefMethod(manifest) !== "reprojection",
 	};
 }
 

@@ -14,6 +14,19 @@ export const RESIDUAL_MODES = Object.freeze({ none: 0, mean: 1, lpca: 2 });
  */
 export const FILTERS = Object.freeze({ nearest: 0, stochastic: 1, bilinear: 2 });
 
+/**
+ * The relief methods of manifest field relief.method (issue 14; docs/format.md, "Relief") and the
+ * value of SPMM_PARALLAX for each: "rectified" shades the SPMM fitted to the rectified BTF at the
+ * marched surface point, "reprojection" the SPMM fitted to the BTF as measured at the surface point
+ * reprojected along each of the pixel's three measured view vertices (shaders/reprojection.glsl).
+ */
+export const RELIEF_METHODS = Object.freeze({ rectified: 1, reprojection: 2 });
+
+/** A manifest's relief method: relief.method, "rectified" where absent (null without relief). */
+export function reliefMethod(manifest) {
+	return manifest.relief ? (manifest.relief.method ?? "rectified") : null;
+}
+
 /** The most march steps the knob parallaxSteps takes (shaders/parallax.glsl's loop bound). */
 export const MAX_PARALLAX_STEPS = 64;
 
@@ -42,13 +55,14 @@ export const QUALITY_PRESETS = {
  * in (the manifest's levels with the stochastic filter and pyramid on, else 1). The knob
  * `pyramid` comes back false where the material has one level.
  *
- * Relief (issue 14; manifest field relief): SPMM_PARALLAX 1 compiles the parallax march of
- * shaders/parallax.glsl (parallaxSteps steps, a uniform; default the manifest's relief.steps),
- * SPMM_SHADOWING 1 the horizon visibility of shaders/horizon_visibility.glsl (shadowing; default
- * relief.shadowing). parallaxSteps 0 is the shader of before issue 14, with neither (shadowing
- * comes back false: the visibility is of the surface point the march finds, and the model's
- * numpy twin applies it with the march only). A material without relief clamps them to 0 and
- * false, one without the horizon map shadowing to false.
+ * Relief (issue 14; manifest field relief): SPMM_PARALLAX compiles the parallax march of
+ * shaders/parallax.glsl (parallaxSteps steps, a uniform; default the manifest's relief.steps)
+ * with the relief method (RELIEF_METHODS: 1 rectified, 2 reprojection), SPMM_SHADOWING 1 the
+ * horizon visibility of shaders/horizon_visibility.glsl (shadowing; default relief.shadowing).
+ * parallaxSteps 0 is the shader of before issue 14, with neither (shadowing comes back false: the
+ * visibility is of the surface point the march finds, and the model's numpy twin applies it with
+ * the march only). A material without relief clamps them to 0 and false, one without the horizon
+ * map (every reprojection material) shadowing to false.
  *
  * @param {object} manifest - a validated manifest (version 2)
  * @param {{maxLobes?: number, residual?: "none"|"mean"|"lpca", lpcaComponents?: number,
@@ -83,7 +97,7 @@ export function spmmDefines(manifest, knobs = {}) {
 		SPMM_LPCA: lpca,
 		SPMM_FILTER: FILTERS[filter],
 		SPMM_LEVELS: filter === "stochastic" && pyramid ? levels : 1,
-		SPMM_PARALLAX: parallaxSteps > 0 ? 1 : 0,
+		SPMM_PARALLAX: parallaxSteps > 0 ? RELIEF_METHODS[reliefMethod(manifest)] : 0,
 		SPMM_SHADOWING: shadowing ? 1 : 0,
 		...familyDefines(families),
 	};
@@ -109,6 +123,12 @@ function reliefKnobs(manifest, knobs) {
 	const relief = manifest.relief;
 	if (!relief) return { parallaxSteps: 0, shadowing: false };
 	const parallaxSteps = steps ?? relief.steps ?? DEFAULT_RELIEF_STEPS;
-	const shadowing = (knobs.shadowing ?? true) && relief.shadowing && parallaxSteps > 0;
+	// Reprojection never shadows (the fit kept the measured shadows; validateRelief refuses a
+	// horizon map with it): clamped here too, so the define cannot be on without the texture.
+	const shadowing =
+		(knobs.shadowing ?? true) &&
+		relief.shadowing &&
+		reliefMethod(manifest) !== "reprojection" &&
+		parallaxSteps > 0;
 	return { parallaxSteps, shadowing };
 }

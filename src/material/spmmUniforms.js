@@ -52,7 +52,8 @@ export function levelUniforms(manifest, count = 1) {
 /**
  * The relief's uniforms (issue 14; manifest field relief, shaders/spmm_uniforms.glsl): the height
  * and horizon textures, relief.heightMax, the march's steps (the manifest's; SPMMMaterial sets the
- * knob parallaxSteps' value) and refinements, and the horizon visibility's softness (radians).
+ * knob parallaxSteps' value) and refinements, the horizon visibility's softness (radians), and
+ * for relief method reprojection the view directions' (x, y) (src/material/viewPoints.js).
  */
 export function reliefUniforms(asset) {
 	const relief = asset.manifest.relief;
@@ -63,5 +64,8 @@ export function reliefUniforms(asset) {
 		spmmParallaxSteps: { value: relief ? (relief.steps ?? DEFAULT_RELIEF_STEPS) : 0 },
 		spmmParallaxRefinements: { value: relief ? (relief.refinements ?? DEFAULT_RELIEF_REFINEMENTS) : 0 },
 		spmmHorizonSoftness: { value: relief?.softness ?? 0 },
+		// Read only with relief method reprojection (SPMM_PARALLAX 2): three uploads no uniform
+		// the program lacks.
+		spmmViewPoints: { value: asset.view.pointsTexture ?? null },
 	};
 }

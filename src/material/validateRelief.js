@@ -7,9 +7,10 @@ export const DEFAULT_RELIEF_REFINEMENTS = 4;
  * textures `height` and `horizon`; docs/format.md, "Relief"): field relief is present exactly
  * when texture height is, relief.shadowing is true exactly when texture horizon is present, and
  * both textures are level 0 of the material, texels.width × texels.height (not the pyramid's
- * atlas): height r16f without layers, horizon rgba16f with 2 layers (sectors 0–3, 4–7). A
- * manifest without either has no relief: nothing to check. Throws an Error naming `where` (when
- * given) and the field.
+ * atlas): height r16f without layers, horizon rgba16f with 2 layers (sectors 0–3, 4–7).
+ * relief.method "reprojection" has neither shadowing nor the horizon texture. A manifest without
+ * either texture has no relief: nothing to check. Throws an Error naming `where` (when given) and
+ * the field.
  *
  * @param {object} manifest - a manifest that passed the schema
  * @param {string} [where]
@@ -23,6 +24,12 @@ export function validateRelief(manifest, where = "manifest") {
 	if (!relief && textures.height) fail("relief", "missing; texture height comes with field relief");
 	if (!relief && textures.horizon) fail("relief", "missing; texture horizon comes with field relief");
 	if (!relief) return manifest;
+	// Reprojection (docs/format.md, "Relief") fits the BTF as measured, shadows and all: a
+	// horizon map would divide out what the fit never divided.
+	if (relief.method === "reprojection" && relief.shadowing)
+		fail("relief/shadowing", "true, but relief.method reprojection has no shadowing (needs false)");
+	if (relief.method === "reprojection" && textures.horizon)
+		fail("textures/horizon", "present, but relief.method reprojection has no horizon texture");
 	if (relief.shadowing && !textures.horizon)
 		fail("textures/horizon", "missing; relief.shadowing is true, which needs the horizon texture");
 	if (!relief.shadowing && textures.horizon)

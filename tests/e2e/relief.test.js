@@ -16,6 +16,16 @@ import { launchBrowser, openPage } from "./browser.js";
 // (relief_reference.py), and `spmm eval` evaluates them at parallaxSteps 8 and 0, shadowing on
 // and off.
 //
+//
+// Relief method "reprojection" (SPMM_PARALLAX 2) on a second material: the same model and height,
+// no horizon map, relief.method reprojection (relief_reference.py pack OUT reprojection). Each
+// of the pixel's three view vertices b is shaded at the texel under p_b = s − h(s) · t_b, where
+// the marched surface point s appears in that measured view's images, with the residual at b
+// alone, blended by the view weights (spmm.core.evaluate.reprojected_shade). Same views, steps 8
+// and 0 (shadowing off: clamped), the same bound; a pixel is compared where, in addition, the
+// view lookup is robust (so the GPU's three view vertices are numpy's) and every p_b of weight
+// > 0 is clear of a texel edge.
+//
 // Stated bound, per channel of each compared pixel: |gpu - numpy| <= ABS_BOUND + REL_BOUND ·
 // |numpy| + slack_V · |numpy unshadowed|, slack_V being the horizon visibility's bound of
 // tests/e2e/parallax.test.js (1e-5 + slope · 1e-5 rad; only with shadowing): the GPU's texel is
@@ -31,23 +41,41 @@ const ABS_BOUND = 1e-6;
 const REL_BOUND = 1e-5;
 const COMPARED_SHARE = 0.95;
 const OUT = "tests/e2e/__output__";
-const MATERIAL = join(OUT, "relief");
-const MATERIAL_URL = `/${MATERIAL}/manifest.json`;
-const SETTINGS = [
-	{ parallaxSteps: 8, shadowing: true },
-	{ parallaxSteps: 8, shadowing: false },
-	{ parallaxSteps: 0, shadowing: true },
-	{ parallaxSteps: 0, shadowing: false },
-];
-const label = ({ parallaxSteps, shadowing }) =>
-	`steps ${parallaxSteps}, shadowing ${shadowing ? "on" : "off"}`;
+// The relief methods (manifest relief.method), each its own material folder, and the settings
+// rendered: with reprojection shadowing is off (the material has no horizon map).
+const METHODS = {
+	rectified: {
+		folder: join(OUT, "relief"),
+		settings: [
+			{ parallaxSteps: 8, shadowing: true },
+			{ parallaxSteps: 8, shadowing: false },
+			{ parallaxSteps: 0, shadowing: true },
+			{ parallaxSteps: 0, shadowing: false },
+		],
+		parallaxDefine: 1,
+	},
+	reprojection: {
+		folder: join(OUT, "relief-reprojection"),
+		settings: [
+			{ parallaxSteps: 8, shadowing: false },
+			{ parallaxSteps: 0, shadowing: false },
+		],
+		parallaxDefine: 2,
+	},
+};
+const RUNS = Object.entries(METHODS).flatMap(([method, m]) => m.settings.map((s) => [method, s]));
+const label = (method, { parallaxSteps, shadowing }) =>
+	`${method}, steps ${parallaxSteps}, shadowing ${shadowing ? "on" : "off"}`;
 
-function spmmEval(reference, { parallaxSteps, shadowing }) {
+function spmmEval(method, reference, { parallaxSteps, shadowing }) {
 	const probes = reference.cases.flatMap((c) => c.uv.map((uv, i) => ({ uv, wi: c.light, wo: c.wo[i] })));
-	const file = join(OUT, `relief-probes-${parallaxSteps}-${shadowing}.json`);
+	const file = join(OUT, `relief-probes-${method}-${parallaxSteps}-${shadowing}.json`);
 	writeFileSync(file, JSON.stringify({ probes, knobs: { parallax_steps: parallaxSteps, shadowing } }));
 	const values = JSON.parse(
-		execFileSync(".venv/bin/spmm", ["eval", MATERIAL, file], { encoding: "utf8", maxBuffer: 1 << 28 }),
+		execFileSync(".venv/bin/spmm", ["eval", METHODS[method].folder, file], {
+			encoding: "utf8",
+			maxBuffer: 1 << 28,
+		}),
 	).values;
 	const starts = reference.cases.map((_, k) =>
 		reference.cases.slice(0, k).reduce((n, c) => n + c.uv.length, 0),
@@ -63,33 +91,39 @@ function bound(ref, unshadowed, slack, i, k) {
 describe("spmm.frag.glsl's relief path against spmm eval, in a float target", () => {
 	let browser;
 	let page;
-	let reference;
+	const references = {};
 	const numpy = {};
 	const gpu = {};
 	beforeAll(async () => {
-		execFileSync(".venv/bin/python", ["tests/e2e/relief_reference.py", "pack", MATERIAL]);
-		reference = JSON.parse(
-			execFileSync(".venv/bin/python", ["tests/e2e/relief_reference.py", "probes", MATERIAL], {
-				encoding: "utf8",
-				maxBuffer: 1 << 28,
-			}),
-		);
-		for (const s of SETTINGS) numpy[label(s)] = spmmEval(reference, s);
+		for (const [method, { folder, settings }] of Object.entries(METHODS)) {
+			execFileSync(".venv/bin/python", ["tests/e2e/relief_reference.py", "pack", folder, method]);
+			references[method] = JSON.parse(
+				execFileSync(".venv/bin/python", ["tests/e2e/relief_reference.py", "probes", folder], {
+					encoding: "utf8",
+					maxBuffer: 1 << 28,
+				}),
+			);
+			expect(references[method].method).toBe(method);
+			for (const s of settings) numpy[label(method, s)] = spmmEval(method, references[method], s);
+		}
 		browser = await launchBrowser();
 		page = await openPage(browser, "/tests/e2e/reliefProbe.html");
 		await page.waitForFunction(() => window.reliefProbeReady === true);
 	});
 	afterAll(() => browser?.close());
 
-	const scenes = () => reference.cases.map(({ uv, wo, ...c }) => c);
+	// The meshes and cameras are the same for both materials.
+	const scenes = () => references.rectified.cases.map(({ uv, wo, ...c }) => c);
 
 	it("the geometry recovers the uv and view direction that main sees", async () => {
+		const reference = references.rectified;
 		const inputs = await page.evaluate((cases) => window.runReliefInputs(cases), scenes());
 		const GEOMETRY_UNITS = reference.geometryUnits;
 		const [columns, rows] = reference.texels;
 		const hm = reference.heightMax;
 		let worst = 0;
 		let worstWoZ = 0;
+		let worstWo = 0;
 		const failures = [];
 		reference.cases.forEach((c, k) => {
 			for (let i = 0; i < c.uv.length; i++) {
@@ -106,38 +140,44 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 				const units = Math.max(...moved) / (2 ** -24 * scale);
 				worst = Math.max(worst, units);
 				worstWoZ = Math.max(worstWoZ, Math.abs(z - gz) / (2 ** -24 * gz));
-				if (!(units <= GEOMETRY_UNITS))
+				// wo's x and y, in units of 2^-24 (|wo| = 1): the view lookup's margin assumes them
+				// within WO_UNITS (relief_reference.py, view_margin).
+				const woUnits = Math.max(Math.abs(x - gx), Math.abs(y - gy)) / 2 ** -24;
+				worstWo = Math.max(worstWo, woUnits);
+				if (!(units <= GEOMETRY_UNITS && woUnits <= reference.woUnits))
 					failures.push(`${c.name}, pixel ${i}: uv ${u}, ${v}, wo ${x}, ${y}, ${z}`);
 			}
 		});
 		console.log(
 			`relief inputs: the march's uv0 + z t recovered within ${worst.toFixed(2)} units of ` +
-				`2^-24 (1 + |uv0| + heightMax |t|) (bound ${GEOMETRY_UNITS}); wo.z within ${worstWoZ.toFixed(2)} units of 2^-24 wo.z`,
+				`2^-24 (1 + |uv0| + heightMax |t|) (bound ${GEOMETRY_UNITS}); wo.z within ${worstWoZ.toFixed(2)} units of 2^-24 wo.z; ` +
+				`wo.x, wo.y within ${worstWo.toFixed(2)} units of 2^-24 (bound ${reference.woUnits})`,
 		);
 		expect(failures.slice(0, 10)).toEqual([]);
 		expect(page.problems).toEqual([]);
 	});
 
-	it.each(SETTINGS.map((s) => [label(s), s]))(
+	it.each(RUNS.map(([method, s]) => [label(method, s), method, s]))(
 		"main gives spmm eval's values within the stated bound: %s",
-		async (_, setting) => {
+		async (_, method, setting) => {
+			const reference = references[method];
 			const { pixels, knobs, defines } = await page.evaluate(
 				(url, cases, k) => window.runRelief(url, cases, k),
-				MATERIAL_URL,
+				`/${METHODS[method].folder}/manifest.json`,
 				scenes(),
 				{ filter: "nearest", ...setting },
 			);
-			gpu[label(setting)] = pixels;
+			gpu[label(method, setting)] = pixels;
 			const steps = setting.parallaxSteps;
 			const shadowed = steps > 0 && setting.shadowing;
 			expect(knobs).toMatchObject({ filter: "nearest", parallaxSteps: steps, shadowing: shadowed });
 			expect(defines).toMatchObject({
 				SPMM_FILTER: 0,
-				SPMM_PARALLAX: steps > 0 ? 1 : 0,
+				SPMM_PARALLAX: steps > 0 ? METHODS[method].parallaxDefine : 0,
 				SPMM_SHADOWING: shadowed ? 1 : 0,
 			});
-			const refs = numpy[label(setting)];
-			const unshadowed = numpy[label({ parallaxSteps: steps, shadowing: false })];
+			const refs = numpy[label(method, setting)];
+			const unshadowed = numpy[label(method, { parallaxSteps: steps, shadowing: false })];
 			const failures = [];
 			const lines = [];
 			reference.cases.forEach((c, k) => {
@@ -176,7 +216,7 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 				);
 				expect(compared, c.name).toBeGreaterThanOrEqual(COMPARED_SHARE * n);
 			});
-			console.log(`relief, ${label(setting)}:\n  ${lines.join("\n  ")}`);
+			console.log(`relief, ${label(method, setting)}:\n  ${lines.join("\n  ")}`);
 			expect(failures.slice(0, 10)).toEqual([]);
 			// Not vacuous: the material reflects light in every case with the light above the horizon.
 			for (const [k, c] of reference.cases.entries()) {
@@ -188,39 +228,45 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 		},
 	);
 
-	it("the march and the shadowing change the picture by more than the bound", () => {
-		const differing = (a, b, steps) =>
-			reference.cases.map((c, k) => {
-				const refA = numpy[label(a)][k];
-				const refB = numpy[label(b)][k];
-				let count = 0;
-				for (let i = 0; i < c.uv.length; i++) {
-					if (!(c[`robust${steps}`][i] && c[`clear${steps}`][i] && c.clear0[i])) continue;
-					const ga = gpu[label(a)][k];
-					const gb = gpu[label(b)][k];
-					for (let ch = 0; ch < 3; ch++) {
-						const room = bound(refA, refA, null, i, ch) + bound(refB, refB, null, i, ch);
-						if (Math.abs(ga[i * 4 + ch] - gb[i * 4 + ch]) > room) {
-							count++;
-							break;
+	it.each(Object.keys(METHODS))(
+		"the march (and the shadowing) change the picture by more than the bound: %s",
+		(method) => {
+			const reference = references[method];
+			const differing = (a, b, steps) =>
+				reference.cases.map((c, k) => {
+					const refA = numpy[label(method, a)][k];
+					const refB = numpy[label(method, b)][k];
+					let count = 0;
+					for (let i = 0; i < c.uv.length; i++) {
+						if (!(c[`robust${steps}`][i] && c[`clear${steps}`][i] && c.clear0[i])) continue;
+						const ga = gpu[label(method, a)][k];
+						const gb = gpu[label(method, b)][k];
+						for (let ch = 0; ch < 3; ch++) {
+							const room = bound(refA, refA, null, i, ch) + bound(refB, refB, null, i, ch);
+							if (Math.abs(ga[i * 4 + ch] - gb[i * 4 + ch]) > room) {
+								count++;
+								break;
+							}
 						}
 					}
-				}
-				return count / c.uv.length;
-			});
-		for (const s of SETTINGS) expect(gpu[label(s)], `${label(s)} rendered`).toBeDefined();
-		const march = differing(SETTINGS[1], SETTINGS[3], 8);
-		const shadow = differing(SETTINGS[0], SETTINGS[1], 8);
-		console.log(
-			`pixels where steps 8 and 0 differ by more than the bound: ${march.map((x) => x.toFixed(3)).join(", ")}; ` +
-				`shadowing on and off: ${shadow.map((x) => x.toFixed(3)).join(", ")}`,
-		);
-		// Every case moves its surface points by half a texel or more somewhere; the grazing ones by
-		// hundreds of texels, so most of their pixels show another texel.
-		for (const [k, c] of reference.cases.entries()) {
-			if (c.light[2] <= 0) continue;
-			expect(march[k], c.name).toBeGreaterThan(c.name.startsWith("grazing") ? 0.5 : 0.05);
-		}
-		expect(Math.max(...shadow)).toBeGreaterThan(0.05);
-	});
+					return count / c.uv.length;
+				});
+			const settings = METHODS[method].settings;
+			for (const s of settings) expect(gpu[label(method, s)], `${label(method, s)} rendered`).toBeDefined();
+			const off = (steps) => settings.find((s) => s.parallaxSteps === steps && !s.shadowing);
+			const march = differing(off(8), off(0), 8);
+			const shadow = method === "rectified" ? differing(settings[0], off(8), 8) : null;
+			console.log(
+				`${method}: pixels where steps 8 and 0 differ by more than the bound: ${march.map((x) => x.toFixed(3)).join(", ")}` +
+					(shadow ? `; shadowing on and off: ${shadow.map((x) => x.toFixed(3)).join(", ")}` : ""),
+			);
+			// Every case moves its surface points by half a texel or more somewhere; the grazing ones by
+			// hundreds of texels, so most of their pixels show another texel.
+			for (const [k, c] of reference.cases.entries()) {
+				if (c.light[2] <= 0) continue;
+				expect(march[k], c.name).toBeGreaterThan(c.name.startsWith("grazing") ? 0.5 : 0.05);
+			}
+			if (shadow) expect(Math.max(...shadow)).toBeGreaterThan(0.05);
+		},
+	);
 });

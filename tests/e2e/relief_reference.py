@@ -1,14 +1,18 @@
 """numpy side of the relief test of the real fragment shader (tests/e2e/relief.test.js).
 
 Usage:
-  relief_reference.py pack OUT          pack the relief material into folder OUT
+  relief_reference.py pack OUT [METHOD] pack the relief material into folder OUT, relief method
+                                        rectified (default: with its horizon map) or reprojection
   relief_reference.py probes MATERIAL   {"cases": [...]}: scenes, meshes and per-pixel probes
 
 The material (issue 14): a random known SPMM (spmm.core.model_sampling.random_spmm_model, 2
 clusters, up to 3 lobes, 2 LPCA components) cut to 16 × 12 texels (W ≠ H, so a swapped axis
 shows), with a known periodic height field of bumps (level-0 texel widths, 0 … HEIGHT_MAX) and
 its horizon map (spmm.core.horizon.horizon_map), packed by spmm.io.packed_writer.pack as the
-product packs it (steps 8, refinements 4, half-float textures).
+product packs it (steps 8, refinements 4, half-float textures). With method reprojection the same
+model and height, without the horizon map, packed with relief.method "reprojection": the shader's
+SPMM_PARALLAX 2 path (spmm.core.evaluate.reprojected_shade) shades each of the pixel's three view
+vertices b at p_b = s − h(s) · t_b (spmm.core.reprojection.vertex_point).
 
 Each case is a plane z = 0 (normal +z, tangent +x: the material frame is the world frame, x = u,
 y = v) seen through a known perspective camera that it fills, with one white directional light.
@@ -25,7 +29,12 @@ float32 rounding, plus the geometry's GEOMETRY_UNITS, of a tie, so the GPU's bra
 and "clear": the marched uv (numpy's, the one spmm eval shades) is more than EDGE_TEXELS +
 UV_ULPS · 2⁻²⁴ · scale · size texels from a texel edge, scale = 1 + |uv0| + |uv| + heightMax · |t|
 (the terms that the final uv0 + z t and the divisions in t and dz round, as
-tests/e2e/parallax.test.js bounds them), so the GPU's nearest texel is numpy's.
+tests/e2e/parallax.test.js bounds them), so the GPU's nearest texel is numpy's. With relief
+method reprojection at 8 steps, "robust" also needs the view lookup to be robust (no triangle's
+smallest λ within view_margin of −INSIDE_EPSILON at wo's projected point, as
+tests/e2e/lookup_reference.py's robust, so the GPU's view vertices are numpy's), and "clear" holds
+for every p_b of a vertex with weight > 0 wherever in the box of the march's bound s lies
+(vertices_clear; p_b moves with s and with h(s)).
 "visibilitySlack" is what the GPU's horizon visibility may differ by (tests/e2e/parallax.test.js's
 bound VISIBILITY_ABS + slope · ANGLE_TOLERANCE, slope the most V changes per radian of angle
 error, 0 where saturated with ANGLE_MARGIN to spare) at the texel of the 8-step march. "moved8",
@@ -53,7 +62,13 @@ EDGE_TEXELS = 1e-5
 VISIBILITY_ABS = 1e-5  # tests/e2e/parallax.test.js
 ANGLE_TOLERANCE = 1e-5
 ANGLE_MARGIN = 1e-4
+# The view lookup's margin in λ (view_margin): tests/e2e/lookup_reference.py's ROBUST_MARGIN
+# (1e-6, float32 λ on exact inputs) plus what the geometry's wo error moves λ by, with wo.x and
+# wo.y within WO_UNITS · 2⁻²⁴ of main's (relief.test.js measures it against WO_UNITS).
+LOOKUP_MARGIN = 1e-6
+WO_UNITS = 4
 STEPS = (8, 0)
+METHODS = ("rectified", "reprojection")
 PIXELS = (64, 48)  # the render target of every case
 
 
@@ -69,7 +84,7 @@ def heights():
     return (h * HEIGHT_MAX / h.max()).astype(_F)
 
 
-def pack_material(out):
+def pack_material(out, method="rectified"):
     from spmm.core.directions import ubo2003_directions
     from spmm.core.horizon import horizon_map
     from spmm.core.model_sampling import random_spmm_model
@@ -86,8 +101,11 @@ def pack_material(out):
         lpca_coeff=square.lpca_coeff[:H],
     )
     height = heights()
-    relief = Relief(height, horizon_map(height), SOFTNESS)
-    pack(model, {}, out, "relief-probe", (4.0, 3.0), relief=relief)
+    if method == "reprojection":  # fitted to the BTF as measured: no horizon map
+        relief = Relief(height, None, SOFTNESS, method)
+    else:
+        relief = Relief(height, horizon_map(height), SOFTNESS)
+    pack(model, {}, out, f"relief-probe-{method}", (4.0, 3.0), relief=relief, relief_method=method)
 
 
 def unit(v):
@@ -167,8 +185,75 @@ def as_float32(values):
     return np.asarray(values, _F).astype(np.float64).ravel().tolist()
 
 
+def clear_of_edges(uv, room):
+    """(…,) True where uv (…, 2) is more than room (…,) texels from every texel edge."""
+    g = (uv - np.floor(uv)) * np.array([W, H])
+    return np.abs(g - np.round(g)).min(axis=-1) > room
+
+
+def view_margin(tri):
+    """The λ margin of view_robust: LOOKUP_MARGIN + what a move of wo.xy by WO_UNITS · 2⁻²⁴ in
+    each of x and y (|Δp| ≤ √2 of that; the hull's radial move only shrinks it) moves λ by:
+    λ1,2 by |T⁻¹| |Δp| (spectral norm, the largest triangle's), λ3 = 1 − λ1 − λ2 by √2 times
+    that. Under 1e-5 (INSIDE_EPSILON), so a point on the hull's boundary (λ 0) is not near."""
+    largest = np.linalg.norm(tri.tinv, ord=2, axis=(1, 2)).max()
+    return LOOKUP_MARGIN + np.sqrt(2) * largest * np.sqrt(2) * WO_UNITS * 2.0**-24
+
+
+def view_robust(wo, tri):
+    """(N,) True where float32 cannot change the view lookup of wo (N, 3): at the point
+    direction_weights looks up (moved onto the hull where outside), no triangle's smallest λ is
+    within view_margin of −INSIDE_EPSILON."""
+    from spmm.core.interpolation import INSIDE_EPSILON, hull_gauge, triangle_barycentric
+
+    p = wo[:, :2]
+    g = hull_gauge(p, tri.hull)
+    p = p / np.maximum(g, 1.0)[:, None]
+    lam = triangle_barycentric(p[:, None], tri, np.arange(len(tri.triangles)))
+    near = np.abs(lam.min(axis=-1) + INSIDE_EPSILON) < view_margin(tri)
+    return ~np.any(near, axis=1)
+
+
+def vertices_clear(data, marched, wo, error):
+    """(N,) True where the GPU's texel of every view vertex b of weight > 0 is numpy's, with
+    relief method reprojection: p_b = s − h(s) · t_b (spmm.core.reprojection.vertex_point) for
+    any surface point s within `error` (N,) uv of numpy's in each axis (the march's bound).
+
+    h is bilinear between texel centres, so over a box of s that crosses no texel-centre line p_b
+    is bilinear in s and takes its extremes at the box's corners: the box must cross no such line,
+    and at the four corners (float64) p_b must lie in one texel, more than EDGE_TEXELS + its own
+    rounding from every edge (the product h · t_b and the difference, 2 · 2⁻²⁴ (|p_b| + h |t_b|)
+    uv, and height_at's 16 · 2⁻²⁴ (1 + heightMax) times |t_b|; tests/e2e/parallax.test.js)."""
+    from spmm.core.interpolation import direction_weights
+    from spmm.core.parallax import height_at
+    from spmm.core.reprojection import view_points
+
+    size = np.array([W, H], np.float64)
+    height = data.relief.height.astype(np.float64)
+    box = error[:, None] * size  # texels, per axis
+    g = (marched - np.floor(marched)) * size - 0.5
+    clear = np.all(np.floor(g - box) == np.floor(g + box), axis=-1)
+    ids, weights = direction_weights(wo, data.view_triangulation)
+    dirs = view_points(data.view_triangulation).astype(np.float64)
+    corners = [marched + error[:, None] * np.array(c) for c in ((-1, -1), (-1, 1), (1, -1), (1, 1))]
+    heights = [height_at(height, c) for c in corners]
+    for b in range(3):
+        v = dirs[ids[:, b]]
+        z = np.where(v[:, 2:] > 0, v[:, 2:], 1.0)
+        t = np.where(v[:, 2:] > 0, v[:, :2] / z / size, 0.0)
+        points = [(c - h[:, None] * t) * size for c, h in zip(corners, heights, strict=True)]
+        texel = np.floor(points[0])
+        same = np.all([np.all(np.floor(p) == texel, axis=-1) for p in points], axis=0)
+        edge = np.min([np.abs(p - np.round(p)).min(axis=-1) for p in points], axis=0)
+        reach = np.abs(points[0] / size).max(axis=-1) + HEIGHT_MAX * np.abs(t).max(axis=-1)
+        rounding = 2 * 2.0**-24 * reach + 16 * 2.0**-24 * (1 + HEIGHT_MAX) * np.abs(t).max(axis=-1)
+        room = EDGE_TEXELS + rounding * max(W, H)
+        clear &= (same & (edge > room)) | ~(weights[:, b] > 0)
+    return clear
+
+
 def case_probes(data, name, position, azimuth, depression, fov, offset, light):
-    from spmm.core.evaluate import Knobs, relief_uv, texel_index
+    from spmm.core.evaluate import Knobs, relief_uv, reprojecting, texel_index
     from spmm.core.parallax import is_robust
 
     relief = data.relief
@@ -212,13 +297,16 @@ def case_probes(data, name, position, azimuth, depression, fov, offset, light):
         )
         reach = relief.height_max * t if steps else 0.0
         scale = 1 + np.abs(uv0).max(axis=-1) + np.abs(marched).max(axis=-1) + reach
-        room = EDGE_TEXELS + UV_ULPS * 2.0**-24 * scale * max(W, H)
-        g = (marched - np.floor(marched)) * np.array([W, H])
-        edge = np.abs(g - np.round(g)).min(axis=-1)
+        if reprojecting(data, Knobs(parallax_steps=steps)):
+            clear = vertices_clear(data, marched, wo, UV_ULPS * 2.0**-24 * scale)
+            robust = robust & view_robust(wo, data.view_triangulation)
+        else:
+            room = EDGE_TEXELS + UV_ULPS * 2.0**-24 * scale * max(W, H)
+            clear = clear_of_edges(marched, room)
         out[f"robust{steps}"] = robust.tolist()
-        out[f"clear{steps}"] = (edge > room).tolist()
+        out[f"clear{steps}"] = clear.tolist()
         out[f"moved{steps}"] = (np.abs(marched - uv0).max(axis=-1) * max(W, H)).tolist()
-        if steps:
+        if steps and relief.horizon is not None:
             y, x = texel_index(marched, height.shape)
             out["visibilitySlack"] = visibility_slack(
                 relief.horizon[y, x].astype(np.float64), wi, relief.softness
@@ -227,8 +315,8 @@ def case_probes(data, name, position, azimuth, depression, fov, offset, light):
 
 
 def main(argv):
-    if len(argv) == 2 and argv[0] == "pack":
-        pack_material(argv[1])
+    if len(argv) in (2, 3) and argv[0] == "pack" and argv[2:3] in ([], *[[m] for m in METHODS]):
+        pack_material(*argv[1:])
         return
     if len(argv) != 2 or argv[0] != "probes":
         sys.exit(__doc__)
@@ -237,9 +325,11 @@ def main(argv):
     data, _ = load_packed(argv[1])
     cases = [case_probes(data, *c) for c in CASES]
     doc = {
+        "method": data.relief_method,
         "heightMax": data.relief.height_max,
         "texels": [W, H],
         "geometryUnits": GEOMETRY_UNITS,
+        "woUnits": WO_UNITS,
         "cases": cases,
     }
     json.dump(doc, sys.stdout)

@@ -42,7 +42,8 @@ def test_the_report_records_the_decision_and_observed_figures(relief_fit):
     for name in ("measured", "held_out", "held_out_raw_interpolation", "held_out_nearest_pair"):
         assert np.isfinite(observed[name]["psnr_db"]) and observed[name]["psnr_db"] > 10
     scores = relief["held_out_proxy_psnr_db"]
-    assert set(scores) == {"flat", "parallax", "shadowing"}
+    assert set(scores) == {"flat", "parallax", "reprojection", "shadowing"}
+    assert relief["method"] == "rectified"  # --shadowing on needs the rectified fit
 
 
 def test_a_procedural_input_is_scored_at_novel_directions(relief_fit):
@@ -105,6 +106,51 @@ def test_the_evaluator_marches_and_shadows_as_specified(relief_fit):
     np.testing.assert_allclose(evaluate_spmm(data, uv, wi, wo), expected, rtol=0, atol=1e-12)
     no_shadow = evaluate_spmm(data, uv, wi, wo, Knobs(shadowing=False))
     np.testing.assert_allclose(no_shadow * vis[:, None], expected, rtol=0, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def reprojection_fit(relief_fit):
+    """The same corduroy fitted with relief method reprojection (the BTF as measured)."""
+    root, _, _ = relief_fit
+    model, packed = root / "r.npz", root / "r-packed"
+    argv = ["fit", str(root / "c.npz"), str(model), *FIT, "--parallax", "on"]
+    assert main([*argv, "--relief-method", "reprojection", "--quiet"]) == 0
+    assert main(["pack", str(model), str(packed), "--quality", "full"]) == 0
+    return root, model, packed
+
+
+def test_reprojection_is_recorded_and_packed_without_a_horizon(reprojection_fit):
+    root, model, packed = reprojection_fit
+    report = json.loads((root / "r.report" / "report.json").read_text())
+    assert report["relief"]["method"] == "reprojection" and not report["relief"]["shadowing"]
+    assert report["relief"]["reason"] == "kept: parallax (reprojection)"
+    relief = load_relief(model)
+    assert relief.method == "reprojection" and relief.horizon is None
+    data, manifest = load_packed(packed)
+    assert manifest["relief"]["method"] == "reprojection"
+    assert "horizon" not in manifest["textures"] and data.relief_method == "reprojection"
+
+
+def test_reprojection_returns_the_measured_view_unchanged(reprojection_fit, bonn):
+    """At a measured view each pixel's surface point appears at its own uv in that view's
+    images (up to the march's bracket), so the reprojected value is the flat one: equal at
+    ≥ 95 % of the texel centres (the rest sit where the bracket crosses a texel edge); between
+    the measured views it differs."""
+    _, _, packed = reprojection_fit
+    data, _ = load_packed(packed)
+    uv = np.stack(np.meshgrid((np.arange(16) + 0.5) / 16, (np.arange(16) + 0.5) / 16), -1)
+    uv = uv.reshape(-1, 2)
+    wi = np.broadcast_to(bonn[5], (len(uv), 3))
+    for view in (bonn[40], bonn[70]):
+        wo = np.broadcast_to(view, (len(uv), 3))
+        flat = evaluate_spmm(data, uv, wi, wo, Knobs(parallax_steps=0))
+        moved = evaluate_spmm(data, uv, wi, wo)
+        same = np.all(np.abs(moved - flat) <= 1e-6 * (1 + np.abs(flat)), axis=1)
+        assert same.mean() >= 0.95
+    between = (bonn[70] + bonn[71]) / np.linalg.norm(bonn[70] + bonn[71])
+    wo = np.broadcast_to(between, (len(uv), 3))
+    flat = evaluate_spmm(data, uv, wi, wo, Knobs(parallax_steps=0))
+    assert np.abs(evaluate_spmm(data, uv, wi, wo) - flat).max() > 1e-3
 
 
 def test_noise_is_fitted_flat_with_the_reason(tmp_path, bonn):

@@ -10,7 +10,13 @@ import {
 	presetKnobs,
 } from "../../src/material/knobs.js";
 import { LOBE_FAMILIES } from "../../src/material/lobeFamilies.js";
-import { FILTERS, QUALITY_PRESETS, spmmDefines } from "../../src/material/spmmDefines.js";
+import {
+	FILTERS,
+	QUALITY_PRESETS,
+	RELIEF_METHODS,
+	reliefMethod,
+	spmmDefines,
+} from "../../src/material/spmmDefines.js";
 
 // The one model of knobs and edits (src/material/knobs.js): presets name knobs, knobs on top of
 // them win one by one, every knob is clamped to what a material packs, and the scene schema holds
@@ -272,6 +278,28 @@ describe("knobs and edits", () => {
 			// Refused for a material without relief too: the knob is wrong, not clamped.
 			expect(() => spmmDefines(manifest(), { parallaxSteps: 99 })).toThrow("parallaxSteps 99");
 			expect(() => spmmDefines(relief({}), { shadowing: 1 })).toThrow("shadowing 1: expected true or false");
+		});
+
+		it("compile the relief method: 1 rectified (also where absent), 2 reprojection, never shadowing with it", () => {
+			// The values the manifest schema allows, each with its define.
+			const schema = JSON.parse(readFileSync("schemas/manifest.schema.json", "utf8"));
+			expect(schema.properties.relief.properties.method.enum).toEqual(Object.keys(RELIEF_METHODS));
+			expect(defines(relief({ method: "rectified" }))).toEqual({ SPMM_PARALLAX: 1, SPMM_SHADOWING: 1 });
+			expect(defines(relief({}))).toEqual(defines(relief({ method: "rectified" })));
+			const reprojection = relief({ method: "reprojection", steps: 12 }, false);
+			expect(defines(reprojection)).toEqual({ SPMM_PARALLAX: 2, SPMM_SHADOWING: 0 });
+			expect(relieved(reprojection)).toEqual({ parallaxSteps: 12, shadowing: false });
+			expect(defines(reprojection, { parallaxSteps: 0 })).toEqual({ SPMM_PARALLAX: 0, SPMM_SHADOWING: 0 });
+			// Shadowing asked for, even with a (refused) shadowing manifest: clamped to false.
+			const shadowed = relief({ method: "reprojection" }, true);
+			expect(relieved(shadowed, { shadowing: true })).toEqual({ parallaxSteps: 8, shadowing: false });
+			expect(defines(shadowed, { shadowing: true })).toEqual({ SPMM_PARALLAX: 2, SPMM_SHADOWING: 0 });
+			expect(knobLimits(shadowed)).toMatchObject({ parallaxSteps: 64, shadowing: false });
+			expect([reliefMethod(manifest()), reliefMethod(relief({})), reliefMethod(reprojection)]).toEqual([
+				null,
+				"rectified",
+				"reprojection",
+			]);
 		});
 
 		it("are limited by the material's relief and horizon map", () => {

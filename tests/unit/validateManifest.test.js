@@ -70,6 +70,15 @@ describe("validateManifest", () => {
 			expect(m.textures.texels.width).not.toBe(m.textures.height.width); // an atlas: not its size
 		});
 
+		it("accepts both relief methods, and a relief without one (rectified)", () => {
+			for (const method of ["rectified", "reprojection"]) {
+				const m = relieved(method === "rectified");
+				m.relief.method = method;
+				expect(validateManifest(m), method).toBeTruthy();
+			}
+			expect(relieved(false).relief.method).toBeUndefined();
+		});
+
 		it.each([
 			["relief without the height", (m) => delete m.textures.height, "field textures/height: missing"],
 			[
@@ -101,6 +110,17 @@ describe("validateManifest", () => {
 			["9 refinements", (m) => (m.relief.refinements = 9), "field relief/refinements"],
 			["no shadowing field", (m) => delete m.relief.shadowing, "field relief"],
 			["an unknown relief field", (m) => (m.relief.offsets = 1), "field relief/offsets"],
+			["an unknown relief method", (m) => (m.relief.method = "displaced"), "field relief/method"],
+			[
+				"reprojection with shadowing",
+				(m) => (m.relief.method = "reprojection"),
+				"field relief/shadowing: true, but relief.method reprojection",
+			],
+			[
+				"reprojection with a horizon texture",
+				(m) => Object.assign(m.relief, { method: "reprojection", shadowing: false }),
+				"field textures/horizon: present, but relief.method reprojection",
+			],
 		])("refuses %s and names the field", (_, mutate, field) => {
 			const m = relieved();
 			mutate(m);

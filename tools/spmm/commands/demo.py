@@ -12,6 +12,8 @@ from pathlib import Path
 
 from spmm.errors import SPMMError
 
+# The demo stays flat (no relief, issue 14) until its goldens are remade with relief.
+FLAT = ("--parallax", "off")
 # name → (synth material, texels per side, fit options, physical size in mm)
 DEMO_MATERIALS = {
     "demo-weave": ("tiny-weave", 16, ["--clusters", "4", "--lpca", "2", "--max-lobes", "3"], 8),
@@ -63,9 +65,7 @@ def run(args):
             btf, model = Path(tmp, "btf.npz"), Path(tmp, "model.npz")
             steps = [
                 ["synth", material, str(btf), "--size", str(size), "--seed", "0", "--quiet"],
-                # The demo stays flat (no relief, issue 14) until its goldens are remade with it.
-                ["fit", str(btf), str(model), *fit_options, "--parallax", "off", "--seed", "0"]
-                + ["--quiet"],
+                ["fit", str(btf), str(model), *fit_options, *FLAT, "--seed", "0", "--quiet"],
                 [
                     "pack",
                     str(model),

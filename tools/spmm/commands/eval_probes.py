@@ -127,7 +127,13 @@ def _check_filter(doc, probes, where):
 def filtered_values(data, uv, wi, wo, knobs, name, samples=1, pyramid=True, dx=0, dy=0, pixel=0):
     """Radiance (N, 3) at the probes under the filter `name` (FILTERS): the shader's texel choice
     (spmm.core.texel_select) and its shading (spmm.core.evaluate), averaged over the samples."""
-    from spmm.core.evaluate import relief_uv, relief_visibility, spmm_light, spmm_prepare_texel
+    from spmm.core.evaluate import (
+        relief_uv,
+        relief_visibility,
+        reprojecting,
+        spmm_light,
+        spmm_prepare_texel,
+    )
     from spmm.core.random import spmm_random
     from spmm.core.texel_select import SelectionData, bilinear_texels, select_texel
 
@@ -138,6 +144,8 @@ def filtered_values(data, uv, wi, wo, knobs, name, samples=1, pyramid=True, dx=0
         from spmm.core.evaluate import evaluate_spmm
 
         return evaluate_spmm(data, uv, wi, wo, knobs)
+    if reprojecting(data, knobs):
+        return _reprojected(data, uv, wi, wo, knobs, name, samples, pyramid, dx, dy, pixel)
     # Relief (issue 14): every filter reads at the marched uv; the pixel's surface point
     # decides the shadow, the same for the four texels of the bilinear filter.
     uv = relief_uv(data, uv, wo, knobs)
@@ -152,6 +160,40 @@ def filtered_values(data, uv, wi, wo, knobs, name, samples=1, pyramid=True, dx=0
     total = np.zeros((len(uv), 3))
     for s in range(samples):
         total += shade(select_texel(selection, uv, dx, dy, spmm_random(pixel, s)))
+    return total / samples
+
+
+def _reprojected(data, uv, wi, wo, knobs, name, samples, pyramid, dx, dy, pixel):
+    """filtered_values of relief method reprojection: the filter's texel choice at each view
+    vertex's point (spmm.core.evaluate.reprojected_shade), the same random numbers for all three."""
+    from spmm.core.evaluate import reprojected_shade
+    from spmm.core.random import spmm_random
+    from spmm.core.texel_select import SelectionData, bilinear_texels, select_texel
+
+    selection = SelectionData.of(data.material)
+    lights = [(wi, (1, 1, 1))]
+    if name == "bilinear":
+
+        def choose(p):
+            texels, weights = bilinear_texels(selection, p)
+            return [(texels[:, j], weights[:, j]) for j in range(4)]
+
+        return reprojected_shade(data, choose, uv, wo, lights, knobs)
+    if not pyramid:
+        selection = SelectionData(selection.levels[:1])
+    pixel = np.asarray(pixel, np.int64)
+    one = np.ones(len(uv))
+    total = np.zeros((len(uv), 3))
+    for s in range(samples):
+        xi = spmm_random(pixel, s)
+        total += reprojected_shade(
+            data,
+            lambda p, xi=xi: [(select_texel(selection, p, dx, dy, xi), one)],
+            uv,
+            wo,
+            lights,
+            knobs,
+        )
     return total / samples
 
 

@@ -67,6 +67,15 @@ def add_parser(sub):
         "and multiply it back at render time: auto (default) keeps it when it gains 0.25 dB "
         "at the held-out pairs over parallax alone",
     )
+    p.add_argument(
+        "--relief-method",
+        choices=("auto", "rectified", "reprojection"),
+        default="auto",
+        help="how a kept relief is modelled (docs/parallax.md): reprojection fits the BTF as "
+        "measured and reads each view vertex where the surface point appears in its images; "
+        "rectified fits the rectified BTF (and allows --shadowing); auto (default) takes the "
+        "better at the held-out pairs",
+    )
     p.add_argument("--no-refine", action="store_true", help="skip the continuous refinement")
     p.add_argument("--report", help="report folder (default: next to OUT)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -125,7 +134,12 @@ def run(args):
     from spmm.core.relief_choice import choose_relief
 
     relief, fit_btf, decision = choose_relief(
-        btf, options.holdout, options.seed, args.parallax, args.shadowing
+        btf,
+        options.holdout,
+        options.seed,
+        args.parallax,
+        args.shadowing,
+        method=args.relief_method,
     )
     if not args.quiet:
         print(f"relief: {decision['reason']}", file=sys.stderr, flush=True)

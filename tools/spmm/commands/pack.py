@@ -108,6 +108,7 @@ def run(args):
     h, w = model.size
     size_mm = args.size_mm or (w * args.mm_per_texel, h * args.mm_per_texel)
     name = args.name or Path(args.out).name
+    relief = load_relief(args.model)
     manifest = pack(
         model,
         report,
@@ -119,7 +120,8 @@ def run(args):
         zstd=args.zstd,
         clamp_half=args.clamp_half,
         levels=models[1:],
-        relief=load_relief(args.model),
+        relief=relief,
+        relief_method=relief.method if relief is not None else "rectified",
     )
     total = sum(f["bytes"] for f in manifest["files"] if f["path"] != "preview.png")
     error = manifest["fit"]["packError"]

@@ -54,6 +54,7 @@ class EvaluationData:
     relief: object = None  # spmm.core.relief.Relief of the packed halves, or None
     relief_steps: int = 0  # the manifest's relief.steps and relief.refinements
     relief_refinements: int = 0
+    relief_method: str = "rectified"  # the manifest's relief.method (docs/parallax.md)
 
 
 @dataclass(frozen=True)
@@ -298,6 +299,47 @@ def relief_visibility(data, uv, wi, knobs=Knobs()):
     return np.asarray(horizon_visibility(relief.horizon[y, x], wi, relief.softness), np.float64)
 
 
+def reprojecting(data, knobs=Knobs()):
+    """True where the shader compiles SPMM_PARALLAX 2: relief method reprojection, steps > 0."""
+    steps = data.relief_steps if knobs.parallax_steps is None else knobs.parallax_steps
+    return data.relief is not None and data.relief_method == "reprojection" and steps > 0
+
+
+def reprojected_shade(data, choose, uv, wo, lights, knobs=Knobs()):
+    """Radiance (…, 3) of relief method reprojection (docs/parallax.md, "Reprojection"; the
+    shader's SPMM_PARALLAX 2 path): the march to the surface point s, then per view vertex b of
+    wo the texel the filter chooses (choose(p) → [(texel (…, 3), weight (…,))]) at p_b, where s
+    appears in view b's images (spmm.core.reprojection.vertex_point), shaded with its residual at
+    view vertex b alone (weight: the vertices' total), blended by w_b / total. lights as
+    shade_texel's."""
+    from dataclasses import replace
+
+    from spmm.core.parallax import height_at
+    from spmm.core.reprojection import vertex_point, view_points
+
+    wo = np.asarray(wo, np.float64)
+    s = relief_uv(data, uv, wo, knobs)
+    hs = np.asarray(height_at(data.relief.height, s), np.float32)
+    ids, weights = direction_weights(wo, data.view_triangulation)
+    total = weights.sum(axis=-1)
+    dirs = view_points(data.view_triangulation)
+    radiance = np.zeros((*wo.shape[:-1], 3))
+    for b in range(3):
+        w_b = weights[..., b]
+        if not np.any(w_b > 0):
+            continue
+        p = vertex_point(s, hs, dirs[ids[..., b]], data.relief.height.shape)
+        only = np.zeros_like(weights)
+        only[..., b] = total
+        blend = np.where(w_b > 0, w_b / np.where(total > 0, total, 1.0), 0.0)[..., None]
+        for texel, weight in choose(np.asarray(p, np.float64)):
+            fragment = replace(spmm_prepare_texel(data, texel, wo, knobs), view=(ids, only))
+            for wi, colour in lights:
+                value = spmm_light(data, fragment, wi, knobs) * np.asarray(colour, np.float64)
+                radiance = radiance + blend * np.asarray(weight)[..., None] * value
+    return radiance
+
+
 def evaluate_spmm(data, uv, wi, wo, knobs=Knobs()):
     """Reflected radiance for unit irradiance (…, 3) at texture coordinates uv (…, 2):
     spmm_light(spmm_prepare(uv', wo), wi) · V at the marched uv' (relief_uv, relief_visibility;
@@ -306,6 +348,11 @@ def evaluate_spmm(data, uv, wi, wo, knobs=Knobs()):
     wi, wo: unit light and view directions (…, 3) in the material frame, pointing away from the
     surface. Clamped at 0; 0 when either direction is at or below the horizon.
     """
+    if reprojecting(data, knobs):
+        one = np.ones(np.shape(uv)[:-1])
+        return reprojected_shade(
+            data, lambda p: [(nearest_texel(data, p), one)], uv, wo, [(wi, (1, 1, 1))], knobs
+        )
     uv = relief_uv(data, uv, wo, knobs)
     value = spmm_light(data, spmm_prepare(data, uv, wo, knobs), wi, knobs)
     return value * relief_visibility(data, uv, wi, knobs)[..., None]

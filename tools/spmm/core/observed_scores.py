@@ -47,13 +47,18 @@ def bilinear_stencil(uv, size):
 
 
 def rendered_values(model, relief, texels, size, wi, wo, filter="nearest"):
-    """(T, N, 3) the model as rendered at the texel centres `texels` (T,) for pairs (N, 3):
+    """(T, N, 3) the model as rendered at the texel centres `texels` (T,) for pairs (N, 3)
+    (relief method reprojection: spmm.core.reprojection.reprojected_values, nearest texel):
     each pixel marches to its surface point (relief None: stays), reads the nearest texel there
     (filter "bilinear": blends the four around it after shading, what the stochastic filter
     converges to up close) and, with shadowing, is multiplied by the visibility of wi at the
     nearest texel."""
     from spmm.core.model_at import evaluate_model, model_triangulations
 
+    if relief is not None and relief.method == "reprojection":
+        from spmm.core.reprojection import reprojected_values
+
+        return reprojected_values(model, relief, texels, size, wi, wo)
     uv0 = texel_centres(size)[texels]
     tri = model_triangulations(model)
     out = np.empty((len(texels), len(wi), 3))

@@ -27,11 +27,15 @@ SHADOW_FLOOR = 0.2  # the visibility a deshadowed target is divided by at most (
 @dataclass(frozen=True)
 class Relief:
     """The height field (H, W) float32 in level-0 texel widths, ≥ 0; the horizon angles
-    (H, W, 8) float32 radians, or None without shadowing; the visibility's softness (radians)."""
+    (H, W, 8) float32 radians, or None without shadowing; the visibility's softness (radians);
+    the method: "rectified" (the SPMM fits the rectified BTF, read at the marched point) or
+    "reprojection" (the SPMM fits the BTF as measured, each view vertex read where the surface
+    point appears in that view's images)."""
 
     height: np.ndarray
     horizon: np.ndarray | None = None
     softness: float = 0.1
+    method: str = "rectified"  # or "reprojection" (spmm.core.reprojection; no horizon)
 
     @property
     def height_max(self):

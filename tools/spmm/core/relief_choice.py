@@ -65,6 +65,26 @@ def _interpolate(table, texels, light, view):
     return out
 
 
+def _reprojected(raw, relief, s, btf, light, view):
+    """Reprojection of the raw table (spmm.core.reprojection): each view vertex b read at the
+    nearest texel of p_b = s − h(s)·t(v_b), the light vertices interpolated there."""
+    from spmm.core.parallax import height_at
+    from spmm.core.reprojection import vertex_point
+
+    hs = np.asarray(height_at(relief.height, s), np.float32)
+    (li, lw), (vi, vw) = light, view
+    out = np.zeros((len(s), 3))
+    for b in range(3):
+        if vw[b] == 0.0:
+            continue
+        p = vertex_point(s, hs, btf.view_dirs[vi[b]], relief.height.shape)
+        t = nearest_index(np.asarray(p, np.float64), btf.size)
+        for a in range(3):
+            if lw[a] != 0.0:
+                out += lw[a] * vw[b] * raw[t, li[a], vi[b]]
+    return out
+
+
 def held_out_pairs(btf, holdout, seed, count=SAMPLE_PAIRS):
     """(light index, view index) arrays of up to `count` held-out pairs (light or view held out),
     with the fit masks (fit_spmm's split)."""
@@ -93,7 +113,7 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
     view_w = _weights(btf.view_dirs, fit_v, vi)
     uv0 = texel_centres(btf.size)[texels]
     peak = float(np.max(btf.abrdf))
-    targets, flat, par = [], [], []
+    targets, flat, par, reprojected = [], [], [], []
     shadow = {s: [] for s in softness}
     for k in range(len(li)):
         light = (light_w[0][k], light_w[1][k])
@@ -103,6 +123,7 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
         s = surface_points(relief, uv0, btf.view_dirs[vi[k]])
         t = nearest_index(s, btf.size)
         par.append(_interpolate(rect, t, light, view))
+        reprojected.append(_reprojected(raw, relief, s, btf, light, view))
         if relief.horizon is not None:
             for soft in softness:
                 shadow[soft].append((t, light, view, li[k]))
@@ -110,6 +131,7 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
     scores = {
         "flat": _psnr(np.stack(flat), target, peak),
         "parallax": _psnr(np.stack(par), target, peak),
+        "reprojection": _psnr(np.stack(reprojected), target, peak),
     }
     if relief.horizon is not None:
         scores["shadowing"] = {}
@@ -131,12 +153,17 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
     return scores
 
 
-def choose_relief(btf, holdout, seed, parallax="auto", shadowing="auto", progress=None):
+METHODS = ("auto", "rectified", "reprojection")
+
+
+def choose_relief(
+    btf, holdout, seed, parallax="auto", shadowing="auto", progress=None, method="auto"
+):
     """(Relief or None, the BTF to fit, the decision dict for the report and the manifest).
 
     parallax, shadowing: "auto" (the held-out scores decide), "on" (kept whatever the scores,
-    if the views register) or "off". Shadowing needs parallax (its horizon map is the height
-    field's)."""
+    if the views register) or "off". method: "rectified", "reprojection" or "auto" (the better
+    at the held-out pairs). Shadowing needs the rectified method (its deshadowed fit)."""
     from spmm.core.height_estimate import estimate_height
     from spmm.core.horizon import horizon_map
     from spmm.core.rectify import rectify
@@ -144,6 +171,8 @@ def choose_relief(btf, holdout, seed, parallax="auto", shadowing="auto", progres
     for name, mode in (("--parallax", parallax), ("--shadowing", shadowing)):
         if mode not in MODES:
             raise SPMMError(f"{name}: {mode!r}; expected auto, on or off")
+    if method not in METHODS:
+        raise SPMMError(f"--relief-method: {method!r}; expected auto, rectified or reprojection")
     decision = {"parallax": False, "shadowing": False, "modes": [parallax, shadowing]}
     if parallax == "off":
         decision["reason"] = "--parallax off"
@@ -168,19 +197,32 @@ def choose_relief(btf, holdout, seed, parallax="auto", shadowing="auto", progres
     rectified = rectify(btf, relief.height)
     scores = proxy_scores(btf, rectified, relief, holdout, seed)
     decision["held_out_proxy_psnr_db"] = scores
+    if method == "auto" and shadowing == "on":
+        method = "rectified"  # shadowing is fitted with the rectified method only
+    if method == "auto":
+        better = scores is not None and scores["reprojection"] >= scores["parallax"]
+        method = "reprojection" if better or scores is None else "rectified"
+    decision["method"] = method
+    best = (
+        scores[{"rectified": "parallax", "reprojection": "reprojection"}[method]] if scores else 0
+    )
     keep_parallax = parallax == "on" or (
-        scores is not None and scores["parallax"] >= scores["flat"] + MIN_GAIN_DB
+        scores is not None and best >= scores["flat"] + MIN_GAIN_DB
     )
     if not keep_parallax:
         decision["reason"] = (
-            "parallax does not pay: held-out "
-            f"{scores['parallax']:.2f} dB against {scores['flat']:.2f} dB flat"
+            f"parallax does not pay: held-out {best:.2f} dB ({method}) against "
+            f"{scores['flat']:.2f} dB flat"
             if scores
             else "no held-out pairs to decide on (--holdout 0); use --parallax on"
         )
         decision["seconds"] = time.perf_counter() - start
         return None, btf, decision
     decision["parallax"] = True
+    if method == "reprojection":  # the BTF as measured; no horizon (docs/parallax.md)
+        decision["reason"] = "kept: parallax (reprojection)"
+        decision["seconds"] = time.perf_counter() - start
+        return Relief(relief.height, method="reprojection"), btf, decision
     fit_btf, chosen = rectified, Relief(relief.height)
     if horizon is not None:
         best = max(scores["shadowing"], key=scores["shadowing"].get) if scores else "0.1"
@@ -194,8 +236,10 @@ def choose_relief(btf, holdout, seed, parallax="auto", shadowing="auto", progres
             decision["shadowing_reason"] = (
                 f"shadowing does not pay: +{gain:.2f} dB held-out (needs {MIN_GAIN_DB})"
             )
-    decision["reason"] = "kept: " + ", ".join(
-        name for name in ("parallax", "shadowing") if decision[name]
+    decision["reason"] = (
+        "kept: "
+        + ", ".join(name for name in ("parallax", "shadowing") if decision[name])
+        + " (rectified)"
     )
     decision["seconds"] = time.perf_counter() - start
     return chosen, fit_btf, decision

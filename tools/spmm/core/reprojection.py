@@ -25,6 +25,29 @@ from spmm.core.relief import nearest_index, surface_points
 MIN_VIEW_Z = 0.0
 
 
+def vertex_point(s, hs, v, size):
+    """p_b (…, 2) float32: where the surface point s (…, 2) at height hs (…,) appears in the images
+    of measured view v (…, 3): s − hs · (v.x / v.z / W, v.y / v.z / H), no shift for v.z ≤ 0.
+    size = (H, W) of the height field."""
+    h, w = size
+    s = np.asarray(s, np.float32)
+    hs = np.asarray(hs, np.float32)
+    v = np.asarray(v, np.float32)
+    z = v[..., 2]
+    safe = np.where(z > 0, z, np.float32(1))
+    tx = np.where(z > 0, v[..., 0] / safe / np.float32(w), np.float32(0))
+    ty = np.where(z > 0, v[..., 1] / safe / np.float32(h), np.float32(0))
+    return np.stack([s[..., 0] - hs * tx, s[..., 1] - hs * ty], axis=-1)
+
+
+def view_points(triangulation):
+    """(N, 3) float32 unit view directions from a triangulation's projected points (x, y), z from
+    x² + y² + z² = 1: what the viewer's spmmViewPoints texture holds (float32 x, y)."""
+    xy = np.asarray(triangulation.points, np.float32)
+    z = np.sqrt(np.maximum(np.float32(1) - np.sum(xy * xy, axis=-1), np.float32(0)))
+    return np.concatenate([xy, z[:, None]], axis=-1)
+
+
 def height_at_points(relief, uv):
     """h (N,) of the relief at uv (N, 2): the march's bilinear lookup (spmm.core.parallax)."""
     from spmm.core.parallax import height_at

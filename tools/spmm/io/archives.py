@@ -186,7 +186,10 @@ def _relief_fields(relief):
     shadowing relief_horizon and relief_softness. None: no fields (no relief)."""
     if relief is None:
         return {}
-    out = {"relief_height": np.asarray(relief.height, np.float32)}
+    out = {
+        "relief_height": np.asarray(relief.height, np.float32),
+        "relief_method": np.array(relief.method),
+    }
     if relief.horizon is not None:
         out["relief_horizon"] = np.asarray(relief.horizon, np.float32)
         out["relief_softness"] = np.array(float(relief.softness))
@@ -217,7 +220,16 @@ def load_relief(path):
         softness = float(a.get("relief_softness", np.array(0.1)))
         if not 0 < softness < 1.6:
             raise SPMMError(f"{path}: field relief_softness {softness} must be in (0, π/2)")
-    return Relief(height.astype(np.float32), None if horizon is None else horizon, softness)
+    method = a.get("relief_method", np.array("rectified"))
+    method = str(method) if method.dtype.kind == "U" and method.ndim == 0 else None
+    if method not in ("rectified", "reprojection") or (
+        method == "reprojection" and horizon is not None
+    ):
+        raise SPMMError(
+            f"{path}: field relief_method must be rectified or reprojection (reprojection "
+            "without relief_horizon)"
+        )
+    return Relief(height.astype(np.float32), None if horizon is None else horizon, softness, method)
 
 
 def save_spmm_model(path, model, report, levels=(), relief=None):

@@ -181,7 +181,8 @@ def load_packed(folder):
         levels=levels,
     )
     relief, steps, refinements = _relief(folder, manifest, tex, where)
-    data = EvaluationData(packed, light_tri, view_tri, relief, steps, refinements)
+    method = (manifest.get("relief") or {}).get("method", "rectified")
+    data = EvaluationData(packed, light_tri, view_tri, relief, steps, refinements, method)
     return data, manifest
 
 

@@ -82,14 +82,21 @@ def relief_textures(relief):
     return out
 
 
-def relief_manifest(relief, steps, refinements):
-    """The manifest's relief field (docs/format.md): heightMax of the heights as packed."""
+def relief_manifest(relief, steps, refinements, method="rectified"):
+    """The manifest's relief field (docs/format.md): heightMax of the heights as packed, and
+    the method (docs/parallax.md): "rectified" (the SPMM was fitted to the rectified BTF) or
+    "reprojection" (fitted to the BTF as measured; no horizon)."""
+    if method not in ("rectified", "reprojection"):
+        raise SPMMError(f"relief method {method!r}: expected rectified or reprojection")
+    if method == "reprojection" and relief.horizon is not None:
+        raise SPMMError("relief method reprojection has no shadowing: the relief has a horizon map")
     return {
         "heightMax": float(relief.height.astype(np.float16).max()),
         "shadowing": relief.horizon is not None,
         "softness": float(relief.softness),
         "steps": int(steps),
         "refinements": int(refinements),
+        "method": method,
     }
 
 
@@ -214,8 +221,10 @@ def pack(
     clamp_half=False,
     levels=(),
     relief=None,
+    relief_method="rectified",
 ):
-    """Write the packed material folder; returns the manifest dict. levels: the coarser levels
+    """Write the packed material folder; returns the manifest dict; relief_method: the
+    relief's method (relief_manifest). levels: the coarser levels
     of the model's prefiltered pyramid (spmm.io.archives.load_spmm_levels), packed into the
     atlases beside it (docs/format.md); none gives the one-level layout. relief: the model's
     Relief (spmm.io.archives.load_relief), packed as the height and horizon textures."""
@@ -302,7 +311,9 @@ def pack(
             "levels": _manifest_levels(report, packed),
         }
         if relief is not None:
-            manifest["relief"] = relief_manifest(relief, DEFAULT_STEPS, DEFAULT_REFINEMENTS)
+            manifest["relief"] = relief_manifest(
+                relief, DEFAULT_STEPS, DEFAULT_REFINEMENTS, relief_method
+            )
         validate(manifest, "manifest", f"{out_dir / 'manifest.json'} (about to be written)")
         (tmp / "manifest.json").write_text(
             json.dumps(manifest, indent=2, allow_nan=False) + "\n", "utf-8"
