@@ -20,6 +20,9 @@
 #if SPMM_PARALLAX
 #include "parallax.glsl"
 #endif
+#if SPMM_PARALLAX == 2
+#include "reprojection.glsl"
+#endif
 #if SPMM_SHADOWING
 #include "horizon_visibility.glsl"
 #endif
@@ -68,6 +71,60 @@ vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal, vec4 horizon[2]) {
 	return radiance;
 }
 
+#if SPMM_PARALLAX == 2
+// shade_texel (without shadowing) with the fragment's view weights replaced by `weights` at the
+// view ids `ids`: the reprojection's one view vertex at a time.
+// Twin of spmm.core.evaluate.shade_vertex.
+vec3 shade_vertex(ivec3 texel, vec3 wo, mat3 toLocal, ivec3 ids, vec3 weights) {
+	SPMMFragment f = spmm_prepare_texel(texel, wo);
+	f.view = DirectionWeights(ids, weights);
+	vec3 radiance = vec3(0.0);
+#if NUM_DIR_LIGHTS > 0
+	for (int i = 0; i < NUM_DIR_LIGHTS; i++) {
+		vec3 toLight = normalize((vec4(directionalLights[i].direction, 0.0) * viewMatrix).xyz);
+		radiance += spmm_light(f, toLocal * toLight) * directionalLights[i].color;
+	}
+#endif
+	return radiance;
+}
+
+// Relief method reprojection (docs/parallax.md): the fragment's radiance with view vertex b of
+// wo read at the texel(s) the filter chooses at vertex_point(s, hs, v_b), its residual at view
+// vertex b alone (weighted by the vertices' total), blended by w_b / total. s: the marched
+// surface point; xi: the stochastic filter's numbers, the same for the three vertices.
+// Twin of spmm.core.evaluate.reprojected_shade.
+vec3 reprojected_shade(vec2 s, vec3 wo, mat3 toLocal, vec4 xi) {
+	float hs = height_at(spmmHeight, s);
+	DirectionWeights view = direction_weights(wo, spmmViewTable, spmmViewSections, spmmViewShape);
+	float total = view.weights.x + view.weights.y + view.weights.z;
+	vec3 radiance = vec3(0.0);
+	for (int b = 0; b < 3; b++) {
+		float w = view.weights[b];
+		if (!(w > 0.0)) {
+			continue;
+		}
+		vec2 p = vertex_point(s, hs, view_point(spmmViewPoints, view.ids[b]), textureSize(spmmHeight, 0));
+		vec3 only = vec3(0.0);
+		only[b] = total;
+		vec3 value = vec3(0.0);
+#if SPMM_FILTER == 2
+		BilinearTexels around = bilinear_texels(p);
+		for (int k = 0; k < 4; k++) {
+			if (around.weight[k] > 0.0) {
+				value += around.weight[k] * shade_vertex(around.texel[k], wo, toLocal, view.ids, only);
+			}
+		}
+#elif SPMM_FILTER == 1
+		value = shade_vertex(select_texel(p, dFdx(vUv), dFdy(vUv), xi), wo, toLocal, view.ids, only);
+#else
+		value = shade_vertex(nearest_texel(p), wo, toLocal, view.ids, only);
+#endif
+		radiance += (w / total) * value;
+	}
+	return radiance;
+}
+#endif
+
 void main() {
 	vec3 n = normalize(vWorldNormal);
 	vec3 t = normalize(vWorldTangent.xyz - n * dot(n, vWorldTangent.xyz));
@@ -85,7 +142,14 @@ void main() {
 	horizon[0] = texelFetch(spmmHorizon, ivec3(p, 0), 0);
 	horizon[1] = texelFetch(spmmHorizon, ivec3(p, 1), 0);
 #endif
-#if SPMM_FILTER == 2
+#if SPMM_PARALLAX == 2
+#if SPMM_FILTER == 1
+	vec4 xi = spmm_random(uvec2(gl_FragCoord.xy), spmmSample);
+#else
+	vec4 xi = vec4(0.0);
+#endif
+	vec3 radiance = reprojected_shade(uv, wo, toLocal, xi);
+#elif SPMM_FILTER == 2
 	BilinearTexels around = bilinear_texels(uv);
 	vec3 radiance = vec3(0.0);
 	for (int k = 0; k < 4; k++) {

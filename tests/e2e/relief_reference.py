@@ -34,7 +34,9 @@ method reprojection at 8 steps, "robust" also needs the view lookup to be robust
 smallest λ within view_margin of −INSIDE_EPSILON at wo's projected point, as
 tests/e2e/lookup_reference.py's robust, so the GPU's view vertices are numpy's), and "clear" holds
 for every p_b of a vertex with weight > 0 wherever in the box of the march's bound s lies
-(vertices_clear; p_b moves with s and with h(s)).
+(p_b moves with s and with h(s)). Where it does not, "low8" and "high8" bound the value over
+every texel the GPU may pick (vertex_candidates): the test compares those pixels with the
+interval.
 "visibilitySlack" is what the GPU's horizon visibility may differ by (tests/e2e/parallax.test.js's
 bound VISIBILITY_ABS + slope · ANGLE_TOLERANCE, slope the most V changes per radian of angle
 error, 0 where saturated with ANGLE_MARGIN to spare) at the texel of the 8-step march. "moved8",
@@ -214,42 +216,87 @@ def view_robust(wo, tri):
     return ~np.any(near, axis=1)
 
 
-def vertices_clear(data, marched, wo, error):
-    """(N,) True where the GPU's texel of every view vertex b of weight > 0 is numpy's, with
-    relief method reprojection: p_b = s − h(s) · t_b (spmm.core.reprojection.vertex_point) for
-    any surface point s within `error` (N,) uv of numpy's in each axis (the march's bound).
+def box_points(marched, error):
+    """(N, 9, 2) uv: where the bilinear heights' extremes over the box marched ± error (uv, per
+    axis) can lie. h is bilinear between texel centres, so over the box it is bilinear on each
+    piece between the texel-centre lines that cross it (at most one per axis: the box is far
+    under a texel), and so is p_b = s − h(s) · t_b; a bilinear function takes its extremes at
+    its rectangle's corners: the box's corners and where the lines cross its edges."""
+    size = np.array([W, H], np.float64)
+    lo = marched - error[:, None]
+    hi = marched + error[:, None]
+    line = np.floor(hi * size - 0.5)  # the texel-centre line (line + 0.5) / size, if inside
+    mid = np.where(np.floor(lo * size - 0.5) < line, (line + 0.5) / size, lo)
+    axes = np.stack([lo, mid, hi], axis=1)  # (N, 3, 2)
+    u = np.repeat(axes[:, :, 0], 3, axis=1)
+    v = np.tile(axes[:, :, 1], (1, 3))
+    return np.stack([u, v], axis=-1)
 
-    h is bilinear between texel centres, so over a box of s that crosses no texel-centre line p_b
-    is bilinear in s and takes its extremes at the box's corners: the box must cross no such line,
-    and at the four corners (float64) p_b must lie in one texel, more than EDGE_TEXELS + its own
-    rounding from every edge (the product h · t_b and the difference, 2 · 2⁻²⁴ (|p_b| + h |t_b|)
-    uv, and height_at's 16 · 2⁻²⁴ (1 + heightMax) times |t_b|; tests/e2e/parallax.test.js)."""
+
+def vertex_candidates(data, marched, wo, wi, error):
+    """(clear (N,), low (N, 3), high (N, 3)) of relief method reprojection at the march's s
+    within `error` (N,) uv of numpy's in each axis: the texels the GPU may pick for each view
+    vertex b of weight > 0 (at p_b = s − h(s) · t_b, spmm.core.reprojection.vertex_point, over
+    box_points, each moved ± its own rounding: EDGE_TEXELS + 2 · 2⁻²⁴ (|p_b| + h |t_b|) uv for the
+    product and the difference, plus height_at's 16 · 2⁻²⁴ (1 + heightMax) times |t_b|,
+    tests/e2e/parallax.test.js), and the interval of the value over those choices (each vertex's
+    term as spmm.core.evaluate.reprojected_shade computes it: spmm_prepare_texel with the view
+    weights at b alone, spmm_light, times w_b / total; the terms add, so the intervals do).
+    clear: one texel for every vertex, where the GPU's value is spmm eval's up to the bound."""
+    from dataclasses import replace
+
+    from spmm.core.evaluate import spmm_light, spmm_prepare_texel
     from spmm.core.interpolation import direction_weights
     from spmm.core.parallax import height_at
     from spmm.core.reprojection import view_points
 
     size = np.array([W, H], np.float64)
-    height = data.relief.height.astype(np.float64)
-    box = error[:, None] * size  # texels, per axis
-    g = (marched - np.floor(marched)) * size - 0.5
-    clear = np.all(np.floor(g - box) == np.floor(g + box), axis=-1)
+    level0 = data.material.pyramid[0]
+    n = len(marched)
+    points = box_points(marched, error)
+    hs = np.asarray(height_at(data.relief.height, points), np.float64)  # (N, 9)
     ids, weights = direction_weights(wo, data.view_triangulation)
+    total = weights.sum(axis=-1)
     dirs = view_points(data.view_triangulation).astype(np.float64)
-    corners = [marched + error[:, None] * np.array(c) for c in ((-1, -1), (-1, 1), (1, -1), (1, 1))]
-    heights = [height_at(height, c) for c in corners]
+    clear = np.ones(n, bool)
+    low = np.zeros((n, 3))
+    high = np.zeros((n, 3))
+    signs = np.array([(-1, -1), (-1, 1), (1, -1), (1, 1)], np.float64)
     for b in range(3):
+        used = weights[:, b] > 0
+        if not used.any():
+            continue
         v = dirs[ids[:, b]]
         z = np.where(v[:, 2:] > 0, v[:, 2:], 1.0)
-        t = np.where(v[:, 2:] > 0, v[:, :2] / z / size, 0.0)
-        points = [(c - h[:, None] * t) * size for c, h in zip(corners, heights, strict=True)]
-        texel = np.floor(points[0])
-        same = np.all([np.all(np.floor(p) == texel, axis=-1) for p in points], axis=0)
-        edge = np.min([np.abs(p - np.round(p)).min(axis=-1) for p in points], axis=0)
-        reach = np.abs(points[0] / size).max(axis=-1) + HEIGHT_MAX * np.abs(t).max(axis=-1)
+        t = np.where(v[:, 2:] > 0, v[:, :2] / z / size, 0.0)  # uv per texel of height
+        p = (points - hs[..., None] * t[:, None]) * size  # (N, 9, 2) texels
+        reach = np.abs(p / size).max(axis=(1, 2)) + HEIGHT_MAX * np.abs(t).max(axis=-1)
         rounding = 2 * 2.0**-24 * reach + 16 * 2.0**-24 * (1 + HEIGHT_MAX) * np.abs(t).max(axis=-1)
         room = EDGE_TEXELS + rounding * max(W, H)
-        clear &= (same & (edge > room)) | ~(weights[:, b] > 0)
-    return clear
+        moved = p[:, :, None, :] + room[:, None, None, None] * signs  # (N, 9, 4, 2)
+        cells = np.floor(moved).reshape(n, -1, 2).astype(np.int64)  # (N, 36, 2)
+        clear &= np.all(cells == cells[:, :1], axis=(1, 2)) | ~used
+        k = cells.shape[1]
+        texel = np.stack(
+            [
+                level0.x + np.mod(cells[..., 0], W),
+                level0.y + np.mod(cells[..., 1], H),
+                np.zeros((n, k), np.int64),
+            ],
+            axis=-1,
+        ).reshape(-1, 3)
+        wo_k = np.repeat(wo, k, axis=0)
+        only = np.zeros((n, 3))
+        only[:, b] = total
+        fragment = replace(
+            spmm_prepare_texel(data, texel, wo_k),
+            view=(np.repeat(ids, k, axis=0), np.repeat(only, k, axis=0)),
+        )
+        term = spmm_light(data, fragment, np.broadcast_to(wi, (n * k, 3))).reshape(n, k, 3)
+        blend = np.where(used, weights[:, b] / np.where(total > 0, total, 1.0), 0.0)[:, None]
+        low += blend * term.min(axis=1)
+        high += blend * term.max(axis=1)
+    return clear, low, high
 
 
 def case_probes(data, name, position, azimuth, depression, fov, offset, light):
@@ -298,8 +345,10 @@ def case_probes(data, name, position, azimuth, depression, fov, offset, light):
         reach = relief.height_max * t if steps else 0.0
         scale = 1 + np.abs(uv0).max(axis=-1) + np.abs(marched).max(axis=-1) + reach
         if reprojecting(data, Knobs(parallax_steps=steps)):
-            clear = vertices_clear(data, marched, wo, UV_ULPS * 2.0**-24 * scale)
+            error = UV_ULPS * 2.0**-24 * scale
+            clear, low, high = vertex_candidates(data, marched, wo, wi, error)
             robust = robust & view_robust(wo, data.view_triangulation)
+            out[f"low{steps}"], out[f"high{steps}"] = low.tolist(), high.tolist()
         else:
             room = EDGE_TEXELS + UV_ULPS * 2.0**-24 * scale * max(W, H)
             clear = clear_of_edges(marched, room)

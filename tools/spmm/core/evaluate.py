@@ -305,6 +305,19 @@ def reprojecting(data, knobs=Knobs()):
     return data.relief is not None and data.relief_method == "reprojection" and steps > 0
 
 
+def shade_vertex(data, texel, wo, lights, ids, weights, knobs=Knobs()):
+    """shade_texel (without shadowing) with the Fragment's view weights replaced by `weights`
+    (…, 3) at view ids `ids` (…, 3): one view vertex of the reprojection (reprojected_shade)."""
+    from dataclasses import replace
+
+    fragment = replace(spmm_prepare_texel(data, texel, wo, knobs), view=(ids, weights))
+    radiance = np.zeros((*fragment.wo.shape[:-1], 3))
+    for wi, colour in lights:
+        value = spmm_light(data, fragment, wi, knobs)
+        radiance = radiance + value * np.asarray(colour, np.float64)
+    return radiance
+
+
 def reprojected_shade(data, choose, uv, wo, lights, knobs=Knobs()):
     """Radiance (…, 3) of relief method reprojection (docs/parallax.md, "Reprojection"; the
     shader's SPMM_PARALLAX 2 path): the march to the surface point s, then per view vertex b of
@@ -312,10 +325,8 @@ def reprojected_shade(data, choose, uv, wo, lights, knobs=Knobs()):
     appears in view b's images (spmm.core.reprojection.vertex_point), shaded with its residual at
     view vertex b alone (weight: the vertices' total), blended by w_b / total. lights as
     shade_texel's."""
-    from dataclasses import replace
-
     from spmm.core.parallax import height_at
-    from spmm.core.reprojection import vertex_point, view_points
+    from spmm.core.reprojection import vertex_point, view_point, view_points
 
     wo = np.asarray(wo, np.float64)
     s = relief_uv(data, uv, wo, knobs)
@@ -328,15 +339,13 @@ def reprojected_shade(data, choose, uv, wo, lights, knobs=Knobs()):
         w_b = weights[..., b]
         if not np.any(w_b > 0):
             continue
-        p = vertex_point(s, hs, dirs[ids[..., b]], data.relief.height.shape)
+        p = vertex_point(s, hs, view_point(dirs, ids[..., b]), data.relief.height.shape)
         only = np.zeros_like(weights)
         only[..., b] = total
         blend = np.where(w_b > 0, w_b / np.where(total > 0, total, 1.0), 0.0)[..., None]
         for texel, weight in choose(np.asarray(p, np.float64)):
-            fragment = replace(spmm_prepare_texel(data, texel, wo, knobs), view=(ids, only))
-            for wi, colour in lights:
-                value = spmm_light(data, fragment, wi, knobs) * np.asarray(colour, np.float64)
-                radiance = radiance + blend * np.asarray(weight)[..., None] * value
+            value = shade_vertex(data, texel, wo, lights, ids, only, knobs)
+            radiance = radiance + blend * np.asarray(weight)[..., None] * value
     return radiance
 
 

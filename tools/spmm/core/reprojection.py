@@ -40,6 +40,11 @@ def vertex_point(s, hs, v, size):
     return np.stack([s[..., 0] - hs * tx, s[..., 1] - hs * ty], axis=-1)
 
 
+def view_point(points, ids):
+    """(…, 3) float32 the measured view directions `ids` (…,) of view_points' table `points`."""
+    return np.asarray(points, np.float32)[np.asarray(ids)]
+
+
 def view_points(triangulation):
     """(N, 3) float32 unit view directions from a triangulation's projected points (x, y), z from
     x² + y² + z² = 1: what the viewer's spmmViewPoints texture holds (float32 x, y)."""
