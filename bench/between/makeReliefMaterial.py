@@ -1,7 +1,9 @@
 """A packed material with relief to look at (issue 14): the benchmark's independently made basket
 weave (bench/between/basket_weave.py) at 64² (relief ≈ 2.9 texel widths), rendered over the Bonn
 81 × 81 directions, fitted with parallax and shadowing forced on and packed at the full tier,
-for the grazing screenshots and the frame cost of bench/between/benchReliefFrame.mjs.
+for the grazing screenshots and the frame cost of bench/between/benchReliefFrame.mjs. The relief
+method is the rectified one (docs/parallax.md): the reprojection method has no shadowing, and the
+fit's auto choice could take it.
 
 The fit uses reduced options (8 clusters, 2 LPCA components, level 0 only) so that it takes
 minutes, not tens of minutes: the pictures and the frame cost depend on the shader's march and
@@ -79,6 +81,8 @@ def main(argv=None):
                     "on",
                     "--shadowing",
                     "on",
+                    "--relief-method",
+                    "rectified",
                     *FIT_OPTIONS,
                     "--quiet",
                     "--force",

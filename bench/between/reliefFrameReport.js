@@ -76,6 +76,23 @@ function frameSection(doc) {
 	return lines;
 }
 
+/** What the differences of a view say, in words (each figure from the table above it). */
+function summary(diffs, view) {
+	const get = (a, b) => diffs.find((d) => d.a === a && d.b === b);
+	const march = get("steps8", "steps0");
+	const converged = get("steps32", "steps8");
+	const shadow = get("steps8-shadowing", "steps8");
+	if (!march || !converged || !shadow) return [];
+	const verdict =
+		converged.changed < 0.01 ? "the default has converged here" : "the default has not converged here";
+	return [
+		`At ${view.thetaDeg}°, the march at the default 8 steps moves ${pct(march.changed)} of the sample's ` +
+			`pixels by more than 8 steps against 0 steps, and 32 steps changes ${pct(converged.changed)} ` +
+			`against 8 (mean ${f1(converged.mean)}): ${verdict}. ` +
+			`Shadowing changes ${pct(shadow.changed)} of them (mean ${f1(shadow.mean)}).`,
+	];
+}
+
 function screenSection(doc) {
 	const s = doc.screens;
 	const lines = [
@@ -88,7 +105,8 @@ function screenSection(doc) {
 			"0 steps is the viewer's path before issue 14 (the rectified tables read at the pixel's own uv, " +
 			"no march, no shadowing); 8 steps is the fit's default; 32 steps is close to converged. The " +
 			"differences are over the sample's pixels (not the background), of the displayed values. " +
-			partLine(s, "Run"),
+			`${partLine(s, "Run")} docs/benchmarks.md ("Relief: grazing views and frame cost") says what ` +
+			"the pictures show.",
 		"",
 	];
 	for (const view of doc.views) {
@@ -112,7 +130,7 @@ function screenSection(doc) {
 		);
 		for (const d of diffs)
 			lines.push(`| ${label(d.a)} against ${label(d.b)} | ${f1(d.mean)} | ${pct(d.changed)} |`);
-		lines.push("");
+		lines.push("", ...summary(diffs, view), "");
 	}
 	return lines;
 }
@@ -120,7 +138,8 @@ function screenSection(doc) {
 function reliefText(r) {
 	if (!r) return "**no relief** (not a relief material: the knobs change nothing)";
 	return (
-		`relief: height up to ${f2(r.heightMax)} texel widths, ${r.steps ?? 8} steps recommended, ` +
+		`relief (method ${r.method ?? "rectified"}): height up to ${f2(r.heightMax)} texel widths, ` +
+		`${r.steps ?? 8} steps recommended, ` +
 		`${r.refinements ?? 4} refinements, shadowing ${r.shadowing}, softness ${r.softness} rad`
 	);
 }
@@ -152,8 +171,8 @@ export function reliefFrameReport(doc) {
 			"to the same shader on this renderer, where texture fetches and loops cost what they cost on a CPU.",
 		"",
 		"The material: the benchmark's independently made basket weave (bench/between/basket_weave.py) at " +
-			`${relief.texels.width}², fitted with \`spmm fit --parallax on --shadowing on --clusters 8 --lpca 2 ` +
-			"--levels 1` (reduced options, for speed) and packed at the full tier by " +
+			`${relief.texels.width}², fitted with \`spmm fit --parallax on --shadowing on --relief-method rectified ` +
+			"--clusters 8 --lpca 2 --levels 1` (reduced options, for speed) and packed at the full tier by " +
 			`bench/between/makeReliefMaterial.py: ${relief.model.maxLobes} lobes at most, residual ` +
 			`${relief.model.residual} with ${relief.model.lpcaComponents} LPCA components; ${reliefText(relief.relief)}. ` +
 			`For reference, a material without relief: ${flat.name} (${flat.texels.width}², ` +

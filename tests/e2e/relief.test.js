@@ -22,9 +22,15 @@ import { launchBrowser, openPage } from "./browser.js";
 // of the pixel's three view vertices b is shaded at the texel under p_b = s − h(s) · t_b, where
 // the marched surface point s appears in that measured view's images, with the residual at b
 // alone, blended by the view weights (spmm.core.evaluate.reprojected_shade). Same views, steps 8
-// and 0 (shadowing off: clamped), the same bound; a pixel is compared where, in addition, the
-// view lookup is robust (so the GPU's three view vertices are numpy's) and every p_b of weight
-// > 0 is clear of a texel edge.
+// and 0 (shadowing off: clamped), the same bound. At 8 steps a pixel is compared where, in
+// addition, the view lookup is robust (so the GPU's three view vertices are numpy's). p_b moves
+// with the marched s and with h(s) (up to |∇h| |t_b| times s's error): where every p_b of weight
+// > 0 stays in one texel over the box of s's bound (UV_ULPS units of the scale, per axis), the
+// value is spmm eval's within the bound above; elsewhere (about 6 % of the pixels at 89.9
+// degrees) it lies, within ABS_BOUND + REL_BOUND · max(|low|, |high|), in [low, high], the
+// interval of numpy's value over the texels the GPU may pick (relief_reference.py,
+// vertex_candidates; spmm eval's value lies in it too, and equals the reference's own terms
+// where there is one texel).
 //
 // Stated bound, per channel of each compared pixel: |gpu - numpy| <= ABS_BOUND + REL_BOUND ·
 // |numpy| + slack_V · |numpy unshadowed|, slack_V being the horizon visibility's bound of
@@ -180,24 +186,40 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 			const unshadowed = numpy[label(method, { parallaxSteps: steps, shadowing: false })];
 			const failures = [];
 			const lines = [];
+			const shares = [];
 			reference.cases.forEach((c, k) => {
 				const n = c.uv.length;
 				const robust = c[`robust${steps}`];
 				const clear = c[`clear${steps}`];
+				// Reprojection at 8 steps: the value's interval over the texels the GPU may pick.
+				const [low, high] = [c[`low${steps}`], c[`high${steps}`]];
 				const slack = shadowed ? c.visibilitySlack : null;
 				let compared = 0;
+				let byInterval = 0;
 				let worstRatio = 0;
 				let worstRel = 0;
 				for (let i = 0; i < n; i++) {
 					const got = pixels[k].slice(i * 4, i * 4 + 4);
 					if (!got.every(Number.isFinite)) failures.push(`${c.name}, pixel ${i}: ${got}`);
 					if (got[3] !== 1) failures.push(`${c.name}, pixel ${i} not covered: alpha ${got[3]}`);
-					if (!(robust[i] && clear[i])) continue;
+					const interval = low !== undefined && !clear[i];
+					if (!(robust[i] && (clear[i] || interval))) continue;
 					compared++;
+					if (interval) byInterval++;
 					for (let ch = 0; ch < 3; ch++) {
-						const want = refs[k][i][ch];
-						const error = Math.abs(got[ch] - want);
-						const b = bound(refs[k], unshadowed[k], slack, i, ch);
+						let want = refs[k][i][ch];
+						let error = Math.abs(got[ch] - want);
+						let b = bound(refs[k], unshadowed[k], slack, i, ch);
+						if (low && !interval && !(Math.abs(low[i][ch] - want) <= 1e-9 * (1 + Math.abs(want))))
+							failures.push(`${c.name}, pixel ${i}: the reference's terms ${low[i][ch]}, spmm eval ${want}`);
+						if (interval) {
+							const [lo, hi] = [low[i][ch], high[i][ch]];
+							if (!(lo - 1e-9 * (1 + Math.abs(lo)) <= want && want <= hi + 1e-9 * (1 + Math.abs(hi))))
+								failures.push(`${c.name}, pixel ${i}: spmm eval ${want} outside [${lo}, ${hi}]`);
+							want = Math.min(Math.max(got[ch], lo), hi); // the nearest value of the interval
+							error = Math.abs(got[ch] - want);
+							b = ABS_BOUND + REL_BOUND * Math.max(Math.abs(lo), Math.abs(hi));
+						}
 						worstRatio = Math.max(worstRatio, error / b);
 						if (Math.abs(want) > 1e-3) worstRel = Math.max(worstRel, error / Math.abs(want));
 						if (!(error <= b))
@@ -210,13 +232,15 @@ describe("spmm.frag.glsl's relief path against spmm eval, in a float target", ()
 				}
 				const views = c.viewAngles.map((a) => a.toFixed(2)).join(" to ");
 				lines.push(
-					`${c.name}, views at ${views} degrees: ${compared} of ${n} compared, ` +
-						`largest error / bound ${worstRatio.toFixed(3)}, ` +
+					`${c.name}, views at ${views} degrees: ${compared} of ${n} compared` +
+						(low ? ` (${byInterval} with the interval)` : "") +
+						`, largest error / bound ${worstRatio.toFixed(3)}, ` +
 						`largest relative error ${worstRel.toExponential(2)}`,
 				);
-				expect(compared, c.name).toBeGreaterThanOrEqual(COMPARED_SHARE * n);
+				shares.push([c.name, compared / n]);
 			});
 			console.log(`relief, ${label(method, setting)}:\n  ${lines.join("\n  ")}`);
+			for (const [name, share] of shares) expect(share, name).toBeGreaterThanOrEqual(COMPARED_SHARE);
 			expect(failures.slice(0, 10)).toEqual([]);
 			// Not vacuous: the material reflects light in every case with the light above the horizon.
 			for (const [k, c] of reference.cases.entries()) {

@@ -233,6 +233,31 @@ def box_points(marched, error):
     return np.stack([u, v], axis=-1)
 
 
+def vertex_terms(data, wo, wi, view, rows, cells):
+    """(R, K, 3): one view vertex's term (spmm.core.evaluate.reprojected_shade's, before the
+    blend) at the level-0 texels cells (R, K, 2) (x, y, unwrapped) of pixels rows (R,), with the
+    view ids and weights `view` (N, 3) each (the vertex's alone: the total at b)."""
+    from dataclasses import replace
+
+    from spmm.core.evaluate import spmm_light, spmm_prepare_texel
+
+    level0 = data.material.pyramid[0]
+    r, k = cells.shape[:2]
+    texel = np.stack(
+        [
+            level0.x + np.mod(cells[..., 0], W),
+            level0.y + np.mod(cells[..., 1], H),
+            np.zeros((r, k), np.int64),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    ids, weights = (np.repeat(a[rows], k, axis=0) for a in view)
+    fragment = replace(
+        spmm_prepare_texel(data, texel, np.repeat(wo[rows], k, axis=0)), view=(ids, weights)
+    )
+    return spmm_light(data, fragment, np.broadcast_to(wi, (r * k, 3))).reshape(r, k, 3)
+
+
 def vertex_candidates(data, marched, wo, wi, error):
     """(clear (N,), low (N, 3), high (N, 3)) of relief method reprojection at the march's s
     within `error` (N,) uv of numpy's in each axis: the texels the GPU may pick for each view
@@ -243,15 +268,11 @@ def vertex_candidates(data, marched, wo, wi, error):
     term as spmm.core.evaluate.reprojected_shade computes it: spmm_prepare_texel with the view
     weights at b alone, spmm_light, times w_b / total; the terms add, so the intervals do).
     clear: one texel for every vertex, where the GPU's value is spmm eval's up to the bound."""
-    from dataclasses import replace
-
-    from spmm.core.evaluate import spmm_light, spmm_prepare_texel
     from spmm.core.interpolation import direction_weights
     from spmm.core.parallax import height_at
     from spmm.core.reprojection import view_points
 
     size = np.array([W, H], np.float64)
-    level0 = data.material.pyramid[0]
     n = len(marched)
     points = box_points(marched, error)
     hs = np.asarray(height_at(data.relief.height, points), np.float64)  # (N, 9)
@@ -273,29 +294,27 @@ def vertex_candidates(data, marched, wo, wi, error):
         reach = np.abs(p / size).max(axis=(1, 2)) + HEIGHT_MAX * np.abs(t).max(axis=-1)
         rounding = 2 * 2.0**-24 * reach + 16 * 2.0**-24 * (1 + HEIGHT_MAX) * np.abs(t).max(axis=-1)
         room = EDGE_TEXELS + rounding * max(W, H)
-        moved = p[:, :, None, :] + room[:, None, None, None] * signs  # (N, 9, 4, 2)
-        cells = np.floor(moved).reshape(n, -1, 2).astype(np.int64)  # (N, 36, 2)
-        clear &= np.all(cells == cells[:, :1], axis=(1, 2)) | ~used
-        k = cells.shape[1]
-        texel = np.stack(
-            [
-                level0.x + np.mod(cells[..., 0], W),
-                level0.y + np.mod(cells[..., 1], H),
-                np.zeros((n, k), np.int64),
-            ],
-            axis=-1,
-        ).reshape(-1, 3)
-        wo_k = np.repeat(wo, k, axis=0)
+        moved = np.floor(p[:, :, None, :] + room[:, None, None, None] * signs).reshape(n, -1, 2)
+        first, last = moved.min(axis=1).astype(np.int64), moved.max(axis=1).astype(np.int64)
+        if np.any(last - first > 1):
+            raise ValueError("a p_b box spans more than two texels: the march's bound is too wide")
+        # Every texel of the range's bounding box (the image of the box need not hold a corner
+        # in each): (first, first), (first x, last y), (last x, first y), (last, last).
+        cells = np.where(signs[None] > 0, last[:, None], first[:, None])  # (N, 4, 2)
+        one = np.all(first == last, axis=-1)
+        clear &= one | ~used
         only = np.zeros((n, 3))
         only[:, b] = total
-        fragment = replace(
-            spmm_prepare_texel(data, texel, wo_k),
-            view=(np.repeat(ids, k, axis=0), np.repeat(only, k, axis=0)),
-        )
-        term = spmm_light(data, fragment, np.broadcast_to(wi, (n * k, 3))).reshape(n, k, 3)
+
+        term = vertex_terms(data, wo, wi, (ids, only), np.arange(n), cells[:, :1])[:, 0]
+        t_low, t_high = term.copy(), term.copy()
+        many = np.flatnonzero(~one & used)  # the few pixels with a choice: every cell
+        if many.size:
+            every = vertex_terms(data, wo, wi, (ids, only), many, cells[many])
+            t_low[many], t_high[many] = every.min(axis=1), every.max(axis=1)
         blend = np.where(used, weights[:, b] / np.where(total > 0, total, 1.0), 0.0)[:, None]
-        low += blend * term.min(axis=1)
-        high += blend * term.max(axis=1)
+        low += blend * t_low
+        high += blend * t_high
     return clear, low, high
 
 
