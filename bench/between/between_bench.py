@@ -322,6 +322,17 @@ def run_material(name, size, quick, log, rectified=False):
     return out
 
 
+def finite_json(value):
+    """value with every infinite PSNR (an exact prediction) as None: JSON has no Infinity."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [finite_json(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--sizes", default="64,128")
@@ -329,6 +340,11 @@ def main(argv=None):
     p.add_argument("--basket-sizes", default="32,64", help="sizes of the basket weave")
     p.add_argument("--out", default=str(ROOT / "bench" / "results" / "between"))
     p.add_argument("--quick", action="store_true", help="16² basket weave only, small fits")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="no runs: rewrite report.md, the plots and the JSON from the results already there",
+    )
     p.add_argument(
         "--rectified",
         action="store_true",
@@ -358,6 +374,10 @@ def main(argv=None):
     def log(text):
         print(f"[{time.perf_counter() - start:6.0f} s] {text}", flush=True)
 
+    if args.report_only:
+        runs = []
+        done = finite_json(done)
+        results_file.write_text(json.dumps(done, indent=1, allow_nan=False) + "\n")
     for name, size in runs:
         if (name, size) in have:
             log(f"{name} {size}²: already in {results_file.name}, kept")
@@ -367,23 +387,27 @@ def main(argv=None):
         else:
             done.append(run_material(name, size, args.quick, log, args.rectified))
         tmp = results_file.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(done, indent=1) + "\n")
+        tmp.write_text(json.dumps(finite_json(done), indent=1, allow_nan=False) + "\n")
         tmp.replace(results_file)  # a run cut short keeps every finished material
     from between_report import write_report
 
     other = out / ("between.json" if args.table_only else "between-tables.json")
     fitted, tables = (done, []) if not args.table_only else ([], done)
     if other.exists() and not args.quick:
-        loaded = json.loads(other.read_text())
+        loaded = finite_json(json.loads(other.read_text()))
+        if args.report_only:
+            other.write_text(json.dumps(loaded, indent=1, allow_nan=False) + "\n")
         fitted, tables = (fitted, loaded) if not args.table_only else (loaded, tables)
     write_report(fitted, tables, out)
     biome = ROOT / "node_modules" / ".bin" / "biome"
     if biome.exists():  # the repository's JSON style (tabs), so that `biome ci` passes
         import subprocess
 
-        subprocess.run(
-            [str(biome), "format", "--write", str(results_file)], check=False, capture_output=True
-        )
+        for file in (results_file, other):
+            if file.exists():
+                subprocess.run(
+                    [str(biome), "format", "--write", str(file)], check=False, capture_output=True
+                )
     log(f"wrote {out}/")
 
 

@@ -26,7 +26,7 @@ AIMS = {"interior": 6.0, "beyond_75": 3.0, "near_mirror": 3.0}
 
 
 def _db(value):
-    return "exact" if value == float("inf") else f"{value:.1f}"
+    return "exact" if value is None or value == float("inf") else f"{value:.1f}"
 
 
 def table(result, gains=("spmm_relief", "spmm_relief_bilinear")):
