@@ -73,11 +73,15 @@ def vertex_points(relief, uv0, wo, vertex_dirs, steps, refinements):
     return out
 
 
-def reprojected_values(model, relief, texels, size, wi, wo, steps=8, refinements=4):
+def reprojected_values(
+    model, relief, texels, size, wi, wo, steps=8, refinements=4, filter="nearest"
+):
     """(T, N, 3) the SPMM `model` (fitted to the BTF as measured) rendered with reprojection at
-    the texel centres `texels` (T,) for pairs wi, wo (N, 3), nearest texel per view vertex.
-    relief None: the model as today (every p_b = uv0)."""
+    the texel centres `texels` (T,) for pairs wi, wo (N, 3), nearest texel per view vertex
+    (filter "bilinear": the four texels around p_b blended after shading, what the stochastic
+    filter converges to up close). relief None: the model as today (every p_b = uv0)."""
     from spmm.core.model_at import lobes_at, model_triangulations, residual_at, weights_of
+    from spmm.core.observed_scores import bilinear_stencil
     from spmm.core.relief import texel_centres
 
     tri = model_triangulations(model)
@@ -103,12 +107,18 @@ def reprojected_values(model, relief, texels, size, wi, wo, steps=8, refinements
         for v in range(3):
             if view_w[0, v] == 0:
                 continue
-            t = nearest_index(points[:, v], size)
             only = np.zeros_like(view_w)
             only[:, v] = 1.0
-            residual = residual_at(model, t, light, (view_ids, only), k)
-            value += view_w[:, v, None] * residual
-            value += (view_w[:, v, None] / total) * lobes_at(model, t, a, b)
+            if filter == "bilinear":
+                index, weight = bilinear_stencil(points[:, v], size)
+                stencil = [(index[j], weight[j]) for j in range(4)]
+            else:
+                stencil = [(nearest_index(points[:, v], size), 1.0)]
+            for t, f in stencil:
+                f = np.asarray(f)[..., None] if np.ndim(f) else f
+                residual = residual_at(model, t, light, (view_ids, only), k)
+                value += f * view_w[:, v, None] * residual
+                value += f * (view_w[:, v, None] / total) * lobes_at(model, t, a, b)
         visible = (wi[n, 2] > 0) & (wo[n, 2] > 0)
         out[:, n] = np.maximum(value, 0.0) if visible else 0.0
     return out
