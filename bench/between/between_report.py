@@ -64,9 +64,10 @@ def aims(results, key="spmm_reprojected"):
         parts = []
         for c, need in AIMS.items():
             gain = s[c][key] - s[c]["raw_interpolation"]
+            over = s[c][key] - s[c]["spmm_today"]
             parts.append(
-                f"{CATEGORY_NAMES[c]} {gain:+.1f} dB (aim +{need:g}: "
-                f"{'met' if gain >= need else 'not met'})"
+                f"{CATEGORY_NAMES[c]} {gain:+.1f} dB over raw (aim +{need:g}: "
+                f"{'met' if gain >= need else 'not met'}; {over:+.1f} over today)"
             )
         loss = s["measured"]["spmm_today"] - s["measured"][key]
         parts.append(
@@ -188,6 +189,23 @@ def write_report(results, tables, out):
                 f"`{json.dumps(r['held_out_proxy_psnr_db'])}`."
             )
         parts += [f"## {r['material']}, {r['size']}² texels", "", table(r, gains), "", text, ""]
+    filters = sorted(out.glob("filter-*.json"))
+    if filters:
+        parts += [
+            "## The filter at the reprojected points (bench/between/filter_study.py)",
+            "",
+            "The same fit read with the nearest texel and bilinearly after shading (what the",
+            "viewer's default stochastic filter converges to up close), today and reprojected.",
+            "",
+            "| material | predictor | measured | novel ≤ 75° | beyond 75° | near mirror |",
+            "|---|---|---|---|---|---|",
+        ]
+        for path in filters:
+            f = json.loads(path.read_text())
+            for key in f["scores_db"]["measured"]:
+                row = [_db(f["scores_db"][c][key]) for c in CATEGORY_NAMES]
+                parts.append(f"| {f['material']} {f['size']}² | {key} | " + " | ".join(row) + " |")
+        parts.append("")
     if tables:
         parts += [
             "## Table only (no fit)",
