@@ -44,7 +44,6 @@ from spmm.core.relief_choice import choose_relief  # noqa: E402
 from spmm.core.truth_scores import procedural_exact, psnr  # noqa: E402
 
 MEASURED_PAIRS = 200
-CATEGORIES = ("measured", "interior", "beyond_75", "near_mirror")
 
 
 def render_btf(name, size):
@@ -195,6 +194,26 @@ def relief_bytes(model, relief):
     return h * w * 2 + (h * w * 8 * 2 if relief.horizon is not None else 0)
 
 
+def score_categories(btf, predict):
+    """{category: {predictor: PSNR dB, "pairs": N}} of predict(wi, wo, texels) → {name: (T, N, 3)}
+    against the exact values at pair_sets' pairs, at every texel centre."""
+    exact_fn = procedural_exact(btf.meta)
+    texels = np.arange(btf.size[0] * btf.size[1])
+    peak = float(np.max(btf.abrdf))
+    scores = {}
+    for category, (wi, wo) in pair_sets(btf, 14).items():
+        exact = exact_fn(wi, wo)
+        args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
+        predictors = {
+            "raw_interpolation": raw_interpolation(*args),
+            "nearest_pair": nearest_pair(*args),
+            **predict(wi, wo, texels),
+        }
+        scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
+        scores[category]["pairs"] = len(wi)
+    return scores
+
+
 def run_tables(name, size, log):
     """The table-only study (no fit): raw interpolation, nearest pair and the rectified tables
     of the estimated and the true height read between the samples. Cheap enough for every
@@ -207,30 +226,21 @@ def run_tables(name, size, log):
     estimate = estimate_height(btf)
     relief = Relief(estimate.height) if estimate.registered else None
     log(f"{name} {size}²: BTF and height in {time.perf_counter() - t0:.0f} s: {estimate.reason}")
-    exact_fn = procedural_exact(btf.meta)
-    texels = np.arange(size * size)
-    peak = float(np.max(btf.abrdf))
-    sets = pair_sets(btf, 14)
     tables = table_predictors(btf, relief)
-    scores = {}
-    for category in CATEGORIES:
-        wi, wo = sets[category]
-        exact = exact_fn(wi, wo)
-        args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
-        predictors = {
-            "raw_interpolation": raw_interpolation(*args),
-            "nearest_pair": nearest_pair(*args),
+
+    def predict(wi, wo, texels):
+        out = {
+            key: table_values(table, r, btf.size, btf.light_dirs, btf.view_dirs, wi, wo, vis)
+            for key, (table, r, vis) in tables.items()
         }
-        for key, (table, r, vis) in tables.items():
-            predictors[key] = table_values(
-                table, r, btf.size, btf.light_dirs, btf.view_dirs, wi, wo, vis
-            )
-        truth_relief = tables["table_parallax_true"][1]
-        predictors["table_reprojected_true"] = table_reprojected(btf, truth_relief, wi, wo)
+        out["table_reprojected_true"] = table_reprojected(
+            btf, tables["table_parallax_true"][1], wi, wo
+        )
         if relief is not None:
-            predictors["table_reprojected_estimated"] = table_reprojected(btf, relief, wi, wo)
-        scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
-        scores[category]["pairs"] = len(wi)
+            out["table_reprojected_estimated"] = table_reprojected(btf, relief, wi, wo)
+        return out
+
+    scores = score_categories(btf, predict)
     truth = tables["table_parallax_true"][1]
     log(f"  {json.dumps(scores)}")
     return {
@@ -265,36 +275,24 @@ def run_material(name, size, quick, log, rectified=False):
     if rectified:
         model, relief, decision, relief_s = fit(btf, quick, True)
         log(f"  rectified relief fit {relief_s:.0f} s: {decision.get('reason')}")
-    exact_fn = procedural_exact(btf.meta)
-    texels = np.arange(size * size)
-    peak = float(np.max(btf.abrdf))
-    sets = pair_sets(btf, 14)
-    tables = table_predictors(btf, height)
-    scores = {}
-    for category in CATEGORIES:
-        wi, wo = sets[category]
-        exact = exact_fn(wi, wo)
-        args = (btf.abrdf, btf.light_dirs, btf.view_dirs, wi, wo, texels)
-        predictors = {
+    truth = Relief(true_height(btf))  # the oracle for the table reprojection
+
+    def predict(wi, wo, texels):
+        out = {
             "spmm_today": rendered_values(today, None, texels, btf.size, wi, wo),
-            "raw_interpolation": raw_interpolation(*args),
-            "nearest_pair": nearest_pair(*args),
-            "table_reprojected_true": table_reprojected(
-                btf, tables["table_parallax_true"][1], wi, wo
-            ),
+            "table_reprojected_true": table_reprojected(btf, truth, wi, wo),
         }
         if height is not None:
-            predictors["spmm_reprojected"] = reprojected_values(
-                today, height, texels, btf.size, wi, wo
-            )
-            predictors["table_reprojected_estimated"] = table_reprojected(btf, height, wi, wo)
+            out["spmm_reprojected"] = reprojected_values(today, height, texels, btf.size, wi, wo)
+            out["table_reprojected_estimated"] = table_reprojected(btf, height, wi, wo)
         if model is not None:
-            predictors["spmm_relief"] = rendered_values(model, relief, texels, btf.size, wi, wo)
-            predictors["spmm_relief_bilinear"] = rendered_values(
+            out["spmm_relief"] = rendered_values(model, relief, texels, btf.size, wi, wo)
+            out["spmm_relief_bilinear"] = rendered_values(
                 model, relief, texels, btf.size, wi, wo, "bilinear"
             )
-        scores[category] = {k: psnr(v, exact, peak) for k, v in predictors.items()}
-        scores[category]["pairs"] = len(wi)
+        return out
+
+    scores = score_categories(btf, predict)
     level = level_names(today)[-1]
     h, w = btf.size
     out = {
@@ -308,8 +306,8 @@ def run_material(name, size, quick, log, rectified=False):
         "fit_s": {"today": today_s, "reprojected": today_s + estimate.seconds},
         "height_reason": estimate.reason,
         "height_max_texels": float(height.height_max) if height is not None else 0.0,
-        "true_height_max_texels": float(tables["table_parallax_true"][1].height_max),
-        "height_rms_error_texels": height_error(height, tables["table_parallax_true"][1]),
+        "true_height_max_texels": float(truth.height_max),
+        "height_rms_error_texels": height_error(height, truth),
     }
     if model is not None:
         out["bytes"]["relief"] = packed_bytes(model, level) + relief_bytes(model, relief)
