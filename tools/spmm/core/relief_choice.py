@@ -99,7 +99,9 @@ def held_out_pairs(btf, holdout, seed, count=SAMPLE_PAIRS):
 
 
 def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDIDATES):
-    """{"flat", "parallax", "shadowing" {softness: dB}} held-out PSNR of the three predictors."""
+    """{"flat", "reprojection", "parallax", "shadowing" {softness: dB}} held-out PSNR of the
+    predictors; without a rectified BTF (None: a forced reprojection) no "parallax" and no
+    "shadowing"."""
     h, w = btf.size
     n = h * w
     rng = np.random.default_rng(seed + 15)
@@ -108,7 +110,7 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
     if len(li) == 0:
         return None
     raw = btf.abrdf.reshape(n, len(btf.light_dirs), len(btf.view_dirs), 3)
-    rect = rectified.abrdf.reshape(raw.shape)
+    rect = None if rectified is None else rectified.abrdf.reshape(raw.shape)
     light_w = _weights(btf.light_dirs, fit_l, li)
     view_w = _weights(btf.view_dirs, fit_v, vi)
     uv0 = texel_centres(btf.size)[texels]
@@ -122,7 +124,8 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
         flat.append(_interpolate(raw, texels, light, view))
         s = surface_points(relief, uv0, btf.view_dirs[vi[k]])
         t = nearest_index(s, btf.size)
-        par.append(_interpolate(rect, t, light, view))
+        if rect is not None:
+            par.append(_interpolate(rect, t, light, view))
         reprojected.append(_reprojected(raw, relief, s, btf, light, view))
         if relief.horizon is not None:
             for soft in softness:
@@ -130,9 +133,10 @@ def proxy_scores(btf, rectified, relief, holdout, seed, softness=SOFTNESS_CANDID
     target = np.stack(targets)
     scores = {
         "flat": _psnr(np.stack(flat), target, peak),
-        "parallax": _psnr(np.stack(par), target, peak),
         "reprojection": _psnr(np.stack(reprojected), target, peak),
     }
+    if rect is not None:
+        scores["parallax"] = _psnr(np.stack(par), target, peak)
     if relief.horizon is not None:
         scores["shadowing"] = {}
         for soft in softness:
@@ -192,9 +196,11 @@ def choose_relief(
         decision["reason"] = f"height 0: {estimate.reason}"
         decision["seconds"] = time.perf_counter() - start
         return None, btf, decision
-    horizon = horizon_map(estimate.height) if shadowing != "off" else None
+    # A forced reprojection fits the BTF as measured: no rectified copy, no horizon to score.
+    forced = method == "reprojection"
+    horizon = horizon_map(estimate.height) if shadowing != "off" and not forced else None
     relief = Relief(np.asarray(estimate.height, np.float32), horizon)
-    rectified = rectify(btf, relief.height)
+    rectified = None if forced else rectify(btf, relief.height)
     scores = proxy_scores(btf, rectified, relief, holdout, seed)
     decision["held_out_proxy_psnr_db"] = scores
     if method == "auto" and shadowing == "on":
