@@ -13,6 +13,14 @@
 // screen derivatives stay those of vUv (the footprint is the pixel's). With SPMM_SHADOWING each
 // light is multiplied by the horizon visibility of the level-0 texel under that uv (the pixel's
 // surface point decides the shadow, the same for the four texels of the bilinear filter).
+//
+// Under real light (issue 15; src/viewer/EnvironmentLighting.js): SPMM_ENV_LIGHTS directional
+// lights stand for the environment: its median-cut regions' lights (Debevec 2005) while
+// interacting and on the first sample, fresh importance-sampled directions, one per region, on
+// every later sample of the accumulation. They run through the same light loop as three's lights
+// (the cost is linear in their number). three's directional lights that cast shadows are
+// multiplied by their shadow map's filtered visibility (three's getShadow, PCF), computed once a
+// fragment in main.
 #include "constants.glsl"
 #include "evaluate_spmm.glsl"
 #include "random.glsl"
@@ -32,7 +40,22 @@ layout(location = 0) out highp vec4 pc_fragColor;
 #define gl_FragColor pc_fragColor
 
 #include <common>
+#include <packing>
 #include <lights_pars_begin>
+#include <shadowmap_pars_fragment>
+
+#if SPMM_ENV_LIGHTS > 0
+// World-space directions towards the environment's lights and their colours (radiance times solid
+// angle, or the importance sampling estimator's weight; already times the environment intensity).
+uniform vec3 spmmEnvDirections[SPMM_ENV_LIGHTS];
+uniform vec3 spmmEnvColors[SPMM_ENV_LIGHTS];
+#endif
+
+#if NUM_DIR_LIGHTS > 0
+// The shadow-map visibility of each of three's directional lights at this fragment (1 for a
+// light without a shadow map), set once in main: sampler arrays need constant indices.
+float spmmLightShadow[NUM_DIR_LIGHTS];
+#endif
 
 // The viewer holds at most SPMM_MAX_LIGHTS lights (the scene schema's lights maxItems).
 #if NUM_DIR_LIGHTS > SPMM_MAX_LIGHTS
@@ -51,7 +74,9 @@ in vec4 vWorldTangent;
 // horizon_visibility (issue 14), else they are unused. The twin takes them as `horizon`, the
 // (..., 8) angles or None, and multiplies each light's spmm_light by
 // spmm.core.horizon_visibility.horizon_visibility(horizon, wi, the manifest's relief.softness)
-// where the knobs compile shadowing in (value x V).
+// where the knobs compile shadowing in (value x V). The twin's lights are three's directional
+// lights (colour times the shadow map's visibility, spmmLightShadow) followed by the environment's
+// (issue 15).
 // Twin of spmm.core.evaluate.shade_texel.
 vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal, vec4 horizon[2]) {
 	SPMMFragment f = spmm_prepare_texel(texel, wo);
@@ -65,7 +90,17 @@ vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal, vec4 horizon[2]) {
 #if SPMM_SHADOWING
 		value *= horizon_visibility(horizon[0], horizon[1], wi, spmmHorizonSoftness);
 #endif
-		radiance += value * directionalLights[i].color;
+		radiance += value * directionalLights[i].color * spmmLightShadow[i];
+	}
+#endif
+#if SPMM_ENV_LIGHTS > 0
+	for (int i = 0; i < SPMM_ENV_LIGHTS; i++) {
+		vec3 wi = toLocal * spmmEnvDirections[i];
+		vec3 value = spmm_light(f, wi);
+#if SPMM_SHADOWING
+		value *= horizon_visibility(horizon[0], horizon[1], wi, spmmHorizonSoftness);
+#endif
+		radiance += value * spmmEnvColors[i];
 	}
 #endif
 	return radiance;
@@ -82,7 +117,12 @@ vec3 shade_vertex(ivec3 texel, vec3 wo, mat3 toLocal, ivec3 ids, vec3 weights) {
 #if NUM_DIR_LIGHTS > 0
 	for (int i = 0; i < NUM_DIR_LIGHTS; i++) {
 		vec3 toLight = normalize((vec4(directionalLights[i].direction, 0.0) * viewMatrix).xyz);
-		radiance += spmm_light(f, toLocal * toLight) * directionalLights[i].color;
+		radiance += spmm_light(f, toLocal * toLight) * directionalLights[i].color * spmmLightShadow[i];
+	}
+#endif
+#if SPMM_ENV_LIGHTS > 0
+	for (int i = 0; i < SPMM_ENV_LIGHTS; i++) {
+		radiance += spmm_light(f, toLocal * spmmEnvDirections[i]) * spmmEnvColors[i];
 	}
 #endif
 	return radiance;
@@ -126,6 +166,19 @@ vec3 reprojected_shade(vec2 s, vec3 wo, mat3 toLocal, vec4 xi) {
 #endif
 
 void main() {
+#if NUM_DIR_LIGHTS > 0
+	for (int i = 0; i < NUM_DIR_LIGHTS; i++) {
+		spmmLightShadow[i] = 1.0;
+	}
+#if defined(USE_SHADOWMAP) && NUM_DIR_LIGHT_SHADOWS > 0
+	// three puts the lights that cast shadows first (WebGLLights).
+	#pragma unroll_loop_start
+	for ( int i = 0; i < NUM_DIR_LIGHT_SHADOWS; i ++ ) {
+		spmmLightShadow[ i ] = receiveShadow ? getShadow( directionalShadowMap[ i ], directionalLightShadows[ i ].shadowMapSize, directionalLightShadows[ i ].shadowIntensity, directionalLightShadows[ i ].shadowBias, directionalLightShadows[ i ].shadowRadius, vDirectionalShadowCoord[ i ] ) : 1.0;
+	}
+	#pragma unroll_loop_end
+#endif
+#endif
 	vec3 n = normalize(vWorldNormal);
 	vec3 t = normalize(vWorldTangent.xyz - n * dot(n, vWorldTangent.xyz));
 	vec3 b = cross(n, t) * vWorldTangent.w;

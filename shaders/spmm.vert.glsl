@@ -1,6 +1,9 @@
 // SPMMMaterial vertex stage: world-space position and tangent frame for the fragment stage.
 in vec4 tangent; // from BufferGeometry.computeTangents or the model (MikkTSpace)
 
+#include <common>
+#include <shadowmap_pars_vertex>
+
 uniform vec2 spmmUvScale; // repeats of the material sample per unit of the mesh's uv
 
 out vec2 vUv;
@@ -15,4 +18,10 @@ void main() {
 	vWorldNormal = normalize(mat3(modelMatrix) * normal);
 	vWorldTangent = vec4(normalize(mat3(modelMatrix) * tangent.xyz), tangent.w);
 	gl_Position = projectionMatrix * viewMatrix * world;
+	// three's shadow coordinates of the directional lights that cast shadows (issue 15): its chunk
+	// reads worldPosition, mvPosition and the view-space normal under these names.
+	vec4 worldPosition = world;
+	vec4 mvPosition = viewMatrix * world;
+	vec3 transformedNormal = normalMatrix * normal;
+#include <shadowmap_vertex>
 }

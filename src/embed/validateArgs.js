@@ -1,6 +1,7 @@
 import sceneSchema from "../../schemas/scene.schema.json";
 import { checkUrlScheme } from "../material/checkUrlScheme.js";
 import { EDIT_NAMES } from "../material/knobs.js";
+import { LIGHTING_FIELDS } from "../viewer/validateLighting.js";
 import { firstFailure, schemaPiece, validateScene } from "../viewer/validateScene.js";
 import { validateCamera, validateLight, validatePlacement } from "../viewer/validateSceneValues.js";
 import { ProtocolError } from "./ProtocolError.js";
@@ -23,6 +24,7 @@ export const COMMANDS = Object.freeze([
 	"assignMaterial",
 	"setCamera",
 	"setLights",
+	"setLighting",
 	"setQuality",
 	"setKnobs",
 	"setSamples",
@@ -58,6 +60,10 @@ const SCHEMAS = {
 	setCamera: schemaPiece((s) => s.properties.camera),
 	setLights: schemaPiece((s) => only({ lights: s.properties.lights }, ["lights"])),
 	setQuality: schemaPiece((s) => only({ quality: s.properties.quality }, ["quality"])),
+	// The lighting fields of issue 15 (src/viewer/validateLighting.js), any of them.
+	setLighting: schemaPiece((s) =>
+		only(Object.fromEntries(LIGHTING_FIELDS.map((name) => [name, s.properties[name]]))),
+	),
 	setKnobs: schemaPiece((s) =>
 		only({ material: { $ref: "#/definitions/id" }, ...s.definitions.knobs.properties }),
 	),
@@ -222,6 +228,14 @@ const VALIDATIONS = {
 		refuseNonJSON("setSamples", args);
 		validatePiece("setSamples", SCHEMAS.setSamples, args);
 		atLeastOne("setSamples", args, ["samples", "frameBudgetMs"], "setting");
+		return args;
+	},
+	setLighting(args) {
+		refuseNonJSON("setLighting", args);
+		validatePiece("setLighting", SCHEMAS.setLighting, args);
+		atLeastOne("setLighting", args, LIGHTING_FIELDS, "lighting field");
+		if (args.environment?.url !== undefined)
+			validateUrl("setLighting", args.environment.url, "environment/url");
 		return args;
 	},
 	editMaterial(args) {

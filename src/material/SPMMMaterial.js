@@ -1,4 +1,5 @@
 import { GLSL3, ShaderMaterial, UniformsLib, UniformsUtils, Vector2 } from "three";
+import { MAX_ENVIRONMENT_LIGHTS } from "./constants.js";
 import { directionDefines } from "./directionTexture.js";
 import { presetKnobs } from "./knobs.js";
 import { shaderSource } from "./shaderLibrary.js";
@@ -35,13 +36,21 @@ import { levelUniforms, spmmUniforms } from "./spmmUniforms.js";
 export class SPMMMaterial extends ShaderMaterial {
 	/**
 	 * @param {import("./SPMMLoader.js").SPMMAsset} asset
-	 * @param {{uvScale?: Vector2, quality?: string, knobs?: object, sampleUniform?: {value: number}}}
+	 * @param {{uvScale?: Vector2, quality?: string, knobs?: object, sampleUniform?: {value: number},
+	 *   environment?: {count: number, uniforms: object}}}
 	 *   [options] - uvScale: repeats of the material sample per mesh uv unit; knobs: on top of the
-	 *   preset; sampleUniform: the spmmSample uniform, shared (the material makes its own without)
+	 *   preset; sampleUniform: the spmmSample uniform, shared (the material makes its own without);
+	 *   environment: the environment's lights (setEnvironmentLights)
 	 */
 	constructor(
 		asset,
-		{ uvScale = new Vector2(1, 1), quality = "full", knobs = {}, sampleUniform = { value: 0 } } = {},
+		{
+			uvScale = new Vector2(1, 1),
+			quality = "full",
+			knobs = {},
+			sampleUniform = { value: 0 },
+			environment = { count: 0, uniforms: {} },
+		} = {},
 	) {
 		super({
 			name: `SPMMMaterial(${asset.manifest.name})`,
@@ -57,7 +66,34 @@ export class SPMMMaterial extends ShaderMaterial {
 		this.isSPMMMaterial = true;
 		this.asset = asset;
 		this._knobs = {};
+		this._environmentLights = 0;
+		this.setEnvironmentLights(environment.count, environment.uniforms, { compile: false });
 		this.setQuality(quality, knobs);
+	}
+
+	/**
+	 * The environment's directional lights (issue 15; src/viewer/EnvironmentLighting.js): `count`
+	 * of them (0 … MAX_ENVIRONMENT_LIGHTS; a new count recompiles), read from `uniforms`, the
+	 * {spmmEnvDirections, spmmEnvColors} objects the viewer shares with every material and updates
+	 * before each sample.
+	 */
+	setEnvironmentLights(count, uniforms = {}, { compile = true } = {}) {
+		if (!Number.isInteger(count) || count < 0 || count > MAX_ENVIRONMENT_LIGHTS)
+			throw new Error(`SPMMMaterial: ${count} environment lights; 0 to ${MAX_ENVIRONMENT_LIGHTS}`);
+		if (count > 0) {
+			for (const name of ["spmmEnvDirections", "spmmEnvColors"]) {
+				if (!uniforms[name]) throw new Error(`SPMMMaterial: environment lights without ${name}`);
+				this.uniforms[name] = uniforms[name];
+			}
+		}
+		this._environmentLights = count;
+		if (compile) this.setKnobs({});
+		return this;
+	}
+
+	/** How many of the environment's lights the shader loops over. */
+	get environmentLights() {
+		return this._environmentLights;
 	}
 
 	/** The knobs in effect, clamped to what the material packs. */
@@ -96,7 +132,11 @@ export class SPMMMaterial extends ShaderMaterial {
 		const compiled = spmmDefines(manifest, merged); // throws on a bad knob, before any change
 		this._knobs = merged;
 		this.uniforms.spmmParallaxSteps.value = compiled.knobs.parallaxSteps;
-		const defines = { ...compiled.defines, ...directionDefines([light, view]) };
+		const defines = {
+			...compiled.defines,
+			SPMM_ENV_LIGHTS: this._environmentLights,
+			...directionDefines([light, view]),
+		};
 		if (JSON.stringify(defines) !== JSON.stringify(this.defines)) {
 			// The level arrays hold exactly the SPMM_LEVELS the shader declares.
 			for (const [name, { value }] of Object.entries(levelUniforms(manifest, defines.SPMM_LEVELS))) {

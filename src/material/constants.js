@@ -21,6 +21,12 @@ export const LOBES_PER_ROW = LOBE_TABLE_WIDTH / TEXELS_PER_LOBE;
 export const MAX_LOBES_PER_TEXEL = constants.maxLobesPerTexel;
 /** The most lights a scene holds (the shader's light loop is unrolled up to it). */
 export const MAX_LIGHTS = constants.maxLights;
+/**
+ * The directional lights an environment becomes (median-cut regions, issue 15): the default
+ * count and the most a scene may ask for (the shader's environment loop bound).
+ */
+export const DEFAULT_ENVIRONMENT_LIGHTS = constants.environment.defaultLights;
+export const MAX_ENVIRONMENT_LIGHTS = constants.environment.maxLights;
 /** Canvas width and height limits, in pixels. */
 export const CANVAS_MIN_SIZE = constants.canvas.minSize;
 export const CANVAS_MAX_SIZE = constants.canvas.maxSize;

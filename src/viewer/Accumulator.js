@@ -73,6 +73,7 @@ export class Accumulator {
 					outputSize: { value: new Vector2() },
 					scaled: { value: false },
 					background: { value: new Color() },
+					transparent: { value: false },
 				},
 				depthTest: false,
 				depthWrite: false,
@@ -104,8 +105,9 @@ export class Accumulator {
 
 	/**
 	 * Renders one sample of `scene` through `camera` (already jittered) and folds it into the
-	 * mean; returns the samples in it. The scene's background is left out (transparent), so the
-	 * mean's alpha is coverage (display.frag.glsl).
+	 * mean; returns the samples in it. A colour background is left out (transparent), so the
+	 * mean's alpha is coverage (display.frag.glsl); an environment background (a texture, issue 15)
+	 * renders into the sample, in linear radiance, and is tone mapped with the scene.
 	 */
 	add(scene, camera) {
 		const renderer = this.renderer;
@@ -113,7 +115,7 @@ export class Accumulator {
 		const clearColor = renderer.getClearColor(new Color());
 		const clearAlpha = renderer.getClearAlpha();
 		const background = scene.background;
-		scene.background = null;
+		if (!background?.isTexture) scene.background = null;
 		renderer.setClearColor(0x000000, 0);
 		try {
 			renderer.setRenderTarget(this.sampleTarget);
@@ -136,8 +138,12 @@ export class Accumulator {
 		return this.count;
 	}
 
-	/** Draws the mean on the canvas over `background` (a three Color, or null for black). */
-	display(background) {
+	/**
+	 * Draws the mean on the canvas over `background` (a three Color, or null for black); with
+	 * `transparent`, over nothing: the canvas gets the coverage as alpha (premultiplied, as three's
+	 * canvas is), and the page shows through.
+	 */
+	display(background, { transparent = false } = {}) {
 		const renderer = this.renderer;
 		const uniforms = this.show.material.uniforms;
 		const output = renderer.getDrawingBufferSize(new Vector2());
@@ -146,6 +152,7 @@ export class Accumulator {
 		uniforms.scaled.value = output.x !== this.width || output.y !== this.height;
 		if (background?.isColor) background.getRGB(uniforms.background.value, SRGBColorSpace);
 		else uniforms.background.value.setRGB(0, 0, 0);
+		uniforms.transparent.value = transparent;
 		const previousTarget = renderer.getRenderTarget();
 		renderer.setRenderTarget(null);
 		this.show.render(renderer);

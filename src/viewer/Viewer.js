@@ -1,11 +1,13 @@
 import {
+	Box3,
 	Color,
 	DirectionalLight,
 	Group,
 	MathUtils,
-	NeutralToneMapping,
+	PCFShadowMap,
 	PerspectiveCamera,
 	Scene,
+	Sphere,
 	SRGBColorSpace,
 	Vector2,
 	Vector3,
@@ -14,20 +16,42 @@ import {
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import constants from "../../schemas/constants.json" with { type: "json" };
-import { MAX_LIGHTS } from "../material/constants.js";
+import { DEFAULT_ENVIRONMENT_LIGHTS, MAX_LIGHTS } from "../material/constants.js";
 import { fetchBytes } from "../material/fetchFile.js";
 import { EDIT_NAMES, effectiveKnobs, KNOB_NAMES, PRESET_NAMES, pickEdits } from "../material/knobs.js";
 import { SPMMLoader } from "../material/SPMMLoader.js";
 import { SPMMMaterial } from "../material/SPMMMaterial.js";
 import { Accumulator } from "./Accumulator.js";
+import { ContactShadow } from "./ContactShadow.js";
+import { EnvironmentLighting } from "./EnvironmentLighting.js";
 import { DEFAULT_FRAME_BUDGET_MS, governFrame, initialGovernor, MAX_RENDER_SCALE } from "./frameGovernor.js";
 import { jitter } from "./jitter.js";
+import { loadEnvironment, STUDIO_ENVIRONMENT_URL } from "./loadEnvironment.js";
+import { TONE_MAPPINGS } from "./toneMappings.js";
 import { upgradeMaterial, upgradeScene } from "./upgradeScene.js";
-import { validateKnobs, validateScene } from "./validateScene.js";
+import { validateLighting } from "./validateLighting.js";
+import { SCENE_VERSION, validateKnobs, validateScene } from "./validateScene.js";
 import { MAX_SCALE, validateCamera, validateLight } from "./validateSceneValues.js";
 
 const MM_PER_UV = 10; // the demo models' convention: 1 uv unit = 10 mm of surface (public/models)
 const DEFAULT_LIGHTS = [{ direction: [0.6, 0.9, 0.8], color: [1, 1, 1], intensity: Math.PI }];
+/** The background colour without a scene (the app's dark grey). */
+const DEFAULT_BACKGROUND = "#20242a";
+/** Shadow maps of the directional lights that cast shadows (issue 15): texels a side, PCF radius. */
+const SHADOW_MAP_SIZE = 2048;
+const SHADOW_RADIUS = 3; // texels of three's PCF disk: filtered edges
+/**
+ * The lighting of a scene without these fields (docs/scene.md, version 2; version 1 scenes had
+ * none of it): no environment, a colour background, no contact shadow, neutral tone mapping at
+ * exposure 1.
+ */
+export const DEFAULT_LIGHTING = Object.freeze({
+	environment: null,
+	background: DEFAULT_BACKGROUND,
+	exposure: 1,
+	toneMapping: "neutral",
+	shadow: Object.freeze({ intensity: 0, softness: 1 }),
+});
 /** Samples per pixel an accumulation gathers when the scene gives none, and the most it may ask for. */
 export const DEFAULT_SAMPLES = constants.sampling.defaultSamples;
 export const MAX_SAMPLES = constants.sampling.maxSamples;
@@ -91,13 +115,23 @@ export class Viewer extends EventTarget {
 	constructor(canvas, { width = 800, height = 600, pixelRatio = 1 } = {}) {
 		super();
 		this.canvas = canvas;
-		this.renderer = new WebGLRenderer({ canvas, antialias: false });
+		// alpha: the background may be transparent (the display writes alpha 1 otherwise).
+		this.renderer = new WebGLRenderer({ canvas, antialias: false, alpha: true });
 		this.renderer.setPixelRatio(checkPixelRatio(pixelRatio, "Viewer"));
 		this.renderer.setSize(width, height, false);
 		this.renderer.outputColorSpace = SRGBColorSpace;
-		this.renderer.toneMapping = NeutralToneMapping;
+		// Shadow maps render when a light or a model changes, not on every sample (#addSample).
+		this.renderer.shadowMap.enabled = true;
+		this.renderer.shadowMap.type = PCFShadowMap;
+		this.renderer.shadowMap.autoUpdate = false;
+		this.shadowsDirty = true;
 		this.scene = new Scene();
-		this.scene.background = new Color(0x20242a);
+		this.environment = new EnvironmentLighting(this.renderer);
+		this.environmentSettings = null; // what setEnvironment was given, or null: none
+		this.environmentLoad = null; // the AbortController of the environment load in progress
+		this.contactShadow = new ContactShadow();
+		this.scene.add(this.contactShadow.object);
+		this.contactShadowDirty = true;
 		this.camera = new PerspectiveCamera(30, width / height, 0.01, 100);
 		this.lightGroup = new Group();
 		this.scene.add(this.lightGroup);
@@ -147,6 +181,7 @@ export class Viewer extends EventTarget {
 			this.render();
 			this.dispatchEvent(new Event("contextrestored"));
 		});
+		this.#applyLighting(DEFAULT_LIGHTING);
 		this.setLights(DEFAULT_LIGHTS);
 		this.setCamera({ position: [0.25, 0.18, 0.32], target: [0, 0.04, 0], fovDeg: 30 });
 	}
@@ -171,10 +206,22 @@ export class Viewer extends EventTarget {
 			this.knobs = { ...scene.knobs };
 			this.samples = scene.samples ?? DEFAULT_SAMPLES;
 			this.frameBudgetMs = scene.frameBudgetMs ?? DEFAULT_FRAME_BUDGET_MS;
-			if (scene.background) this.scene.background = new Color(scene.background);
+			this.#applyLighting(scene);
 			if (scene.canvas) this.setSize(scene.canvas.width ?? this.width, scene.canvas.height ?? this.height);
 			const used = new Set(scene.assignments.map((a) => a.material));
+			const environment = scene.environment
+				? {
+						...scene.environment,
+						...(scene.environment.url ? { url: new URL(scene.environment.url, baseUrl).href } : {}),
+					}
+				: null;
+			// An environment that fails is reported (the "error" event, environmentError) and the
+			// studio environment stands in: the scene still shows, lit (issue 15).
+			this.environmentError = null;
 			await Promise.all([
+				this.setEnvironment(environment, { signal, where: `${where}: field environment` }).catch((error) => {
+					if (!signal.aborted) this.environmentError = error;
+				}),
 				...scene.models.map((m) => this.loadModel({ ...m, url: new URL(m.url, baseUrl).href }, { signal })),
 				...scene.materials
 					.filter((m) => used.has(m.id))
@@ -202,10 +249,14 @@ export class Viewer extends EventTarget {
 		const round = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
 		return {
 			format: "spmm-scene",
-			version: 1,
+			version: SCENE_VERSION,
 			...(this.name ? { name: this.name } : {}),
 			canvas: { width: this.width, height: this.height },
-			background: `#${this.scene.background.getHexString()}`,
+			background: this.background,
+			environment: this.environmentSettings ? { ...this.environmentSettings } : null,
+			exposure: this.exposure,
+			toneMapping: this.toneMapping,
+			shadow: { intensity: this.contactShadow.intensity, softness: this.contactShadow.softness },
 			models: [...this.models].map(([id, m]) => ({
 				id,
 				url: m.url,
@@ -223,7 +274,11 @@ export class Viewer extends EventTarget {
 				...(Object.keys(m.knobs).length ? { knobs: { ...m.knobs } } : {}),
 			})),
 			assignments: [...this.assignments.values()].map((a) => ({ ...a })),
-			lights: this.lights.map((l) => ({ ...l, direction: [...l.direction], color: [...l.color] })),
+			lights: this.lights.map((l) => ({
+				...l,
+				direction: [...l.direction],
+				color: [...l.color],
+			})),
 			camera: {
 				position: round(this.camera.position),
 				target: round(this.controls.target),
@@ -250,7 +305,7 @@ export class Viewer extends EventTarget {
 		this.models.clear();
 		this.materials.clear();
 		this.assignments.clear();
-		this.requestRender();
+		this.#modelsChanged();
 	}
 
 	/**
@@ -334,12 +389,15 @@ export class Viewer extends EventTarget {
 			}
 			object.userData.slot = slot;
 			object.userData.original = original;
+			// The key lights' shadow maps (issue 15): every part shadows and is shadowed.
+			object.castShadow = true;
+			object.receiveShadow = true;
 			if (!slots.has(slot)) slots.set(slot, []);
 			slots.get(slot).push(object);
 		});
 		this.models.set(id, { url: url ?? `bytes:${id}`, root, slots });
 		this.scene.add(root);
-		this.requestRender();
+		this.#modelsChanged();
 		return [...slots.keys()];
 	}
 
@@ -352,7 +410,7 @@ export class Viewer extends EventTarget {
 		for (const key of [...this.assignments.keys()])
 			if (key.startsWith(`${id}/`)) this.assignments.delete(key);
 		this.#releaseUnused();
-		this.requestRender();
+		this.#modelsChanged();
 	}
 
 	/**
@@ -451,6 +509,7 @@ export class Viewer extends EventTarget {
 						quality: this.quality,
 						knobs: { ...this.knobs, ...material.knobs },
 						sampleUniform: this.sampleUniform,
+						environment: this.#environmentLights(),
 					}),
 				);
 				applyEdits(instance, material.edits);
@@ -493,6 +552,7 @@ export class Viewer extends EventTarget {
 				quality: "fast",
 				knobs: filterKnobs(knobs),
 				sampleUniform: this.sampleUniform,
+				environment: this.#environmentLights(),
 			});
 			for (const name of SHARED_UNIFORMS) {
 				if (instance.uniforms[name]) twin.uniforms[name] = instance.uniforms[name];
@@ -546,7 +606,11 @@ export class Viewer extends EventTarget {
 
 	// --- lights, camera, quality ----------------------------------------------------------------
 
-	/** Directional lights: [{direction (towards the light), color [r, g, b], intensity}]. */
+	/**
+	 * Directional lights: [{direction (towards the light), color [r, g, b], intensity,
+	 * castShadow}]; a light that casts shadows has a shadow map with filtered (PCF) edges, on SPMM
+	 * and standard materials alike (issue 15).
+	 */
 	setLights(lights) {
 		if (lights.length > MAX_LIGHTS)
 			throw new Error(`setLights: at most ${MAX_LIGHTS} lights, got ${lights.length}`);
@@ -558,17 +622,203 @@ export class Viewer extends EventTarget {
 			}
 		});
 		this.lightGroup.clear();
+		for (const light of this.lightGroup.children) light.shadow?.dispose();
+		this.lightGroup.clear();
 		this.lights = lights.map((l) => ({
 			direction: [...l.direction],
 			color: [...(l.color ?? [1, 1, 1])],
 			intensity: l.intensity ?? Math.PI,
+			...(l.castShadow ? { castShadow: true } : {}),
 		}));
 		for (const l of this.lights) {
 			const light = new DirectionalLight(new Color(...l.color), l.intensity);
 			light.position.copy(new Vector3(...l.direction).normalize());
+			if (l.castShadow) {
+				light.castShadow = true;
+				light.shadow.mapSize.set(SHADOW_MAP_SIZE, SHADOW_MAP_SIZE);
+				light.shadow.radius = SHADOW_RADIUS;
+			}
 			this.lightGroup.add(light, light.target);
 		}
+		this.#fitShadowCameras();
 		this.requestRender();
+	}
+
+	/**
+	 * The shadow cameras of the lights that cast shadows, fitted around the models' bounding
+	 * sphere (so the whole product shadows at the map's full resolution), and a new shadow map.
+	 */
+	#fitShadowCameras() {
+		const box = new Box3();
+		for (const model of this.models.values()) box.expandByObject(model.root);
+		const sphere = box.isEmpty() ? new Sphere(new Vector3(), 1) : box.getBoundingSphere(new Sphere());
+		const r = Math.max(sphere.radius, 1e-3);
+		for (const light of this.lightGroup.children) {
+			if (!light.isDirectionalLight || !light.castShadow) continue;
+			const direction = light.position.clone().normalize();
+			light.target.position.copy(sphere.center);
+			light.position.copy(sphere.center).addScaledVector(direction, 2 * r);
+			const camera = light.shadow.camera;
+			Object.assign(camera, { left: -r, right: r, top: r, bottom: -r, near: r / 100, far: 4 * r });
+			camera.updateProjectionMatrix();
+			// Biases in the map's depth range and in world units along the normal: a 300 mm shoe
+			// needs about 1 mm of normal offset against acne at 2048 texels.
+			light.shadow.bias = -0.0005;
+			light.shadow.normalBias = r / 200;
+			light.updateMatrixWorld();
+			light.target.updateMatrixWorld();
+		}
+		this.shadowsDirty = true;
+	}
+
+	/** After models come, go or move: the shadow cameras, the contact shadow and a new frame. */
+	#modelsChanged() {
+		this.#fitShadowCameras();
+		this.contactShadowDirty = true;
+		this.requestRender();
+	}
+
+	// --- under real light (issue 15; docs/environment.md) ---------------------------------------
+
+	/**
+	 * The environment: null for none, or {url?, intensity?, rotationDeg?, lights?, sampling?}
+	 * (url: an equirectangular .hdr or .exr; without one the studio environment the viewer ships).
+	 * Standard materials get its PMREM, SPMMs `lights` directional lights (median cut; with
+	 * sampling "accumulate" importance-sampled ones on every later sample of the accumulation).
+	 * A file that fails to load or parse reports the error (and throws it) and leaves the
+	 * studio environment in its place, so the product never goes dark.
+	 */
+	async setEnvironment(settings, { signal, where = "setEnvironment" } = {}) {
+		const valid = validateLighting(
+			{ environment: settings },
+			where.replace(/: field environment$/, ""),
+		).environment;
+		this.environmentLoad?.abort(new Error("another environment is loading"));
+		if (!valid) {
+			this.environmentSettings = null;
+			this.#environmentChanged();
+			return;
+		}
+		const controller = new AbortController();
+		this.environmentLoad = controller;
+		const abort = () => controller.abort(signal.reason);
+		signal?.addEventListener("abort", abort);
+		const environment = this.environment;
+		const url = valid.url ?? STUDIO_ENVIRONMENT_URL;
+		try {
+			if (environment.url !== url) {
+				const map = await loadEnvironment(url, {
+					signal: controller.signal,
+					where: valid.url ? url : "the studio environment",
+					onProgress: (loaded, total) => this.progress(loaded, total),
+				});
+				if (controller.signal.aborted) throw controller.signal.reason;
+				environment.setMap(map);
+				environment.url = url;
+			}
+			environment.setCount(valid.lights ?? DEFAULT_ENVIRONMENT_LIGHTS);
+			environment.setSampling(valid.sampling ?? "accumulate");
+			environment.setIntensity(valid.intensity ?? 1);
+			environment.setRotation(valid.rotationDeg ?? 0);
+			this.environmentSettings = { ...valid };
+		} catch (error) {
+			if (controller.signal.aborted && this.environmentLoad !== controller) throw error; // superseded
+			// The viewer keeps running, lit: the studio environment stands in (issue 15).
+			if (url !== STUDIO_ENVIRONMENT_URL) {
+				await this.setEnvironment({ ...valid, url: undefined }).catch(() => {});
+			}
+			if (!signal?.aborted) this.reportError(error);
+			throw error;
+		} finally {
+			signal?.removeEventListener("abort", abort);
+			if (this.environmentLoad === controller) this.environmentLoad = null;
+		}
+		this.#environmentChanged();
+	}
+
+	/** {count, uniforms} of the environment's lights every SPMMMaterial loops over (0: none). */
+	#environmentLights() {
+		const on = this.environmentSettings && this.environment.map;
+		return { count: on ? this.environment.count : 0, uniforms: this.environment.uniforms };
+	}
+
+	/** After the environment changes: the scene's PMREM and background, and every SPMM's lights. */
+	#environmentChanged() {
+		const on = Boolean(this.environmentSettings && this.environment.map);
+		const environment = this.environment;
+		this.scene.environment = on ? environment.pmrem.texture : null;
+		this.scene.environmentIntensity = environment.intensity;
+		this.scene.environmentRotation.copy(environment.euler);
+		this.scene.backgroundRotation.copy(environment.euler);
+		this.scene.backgroundIntensity = environment.intensity;
+		const { count, uniforms } = this.#environmentLights();
+		for (const material of this.materials.values()) {
+			for (const instance of material.instances.values()) {
+				if (instance.environmentLights !== count) instance.setEnvironmentLights(count, uniforms);
+				const twin = this.fastTwins.get(instance);
+				if (twin && twin.environmentLights !== count) twin.setEnvironmentLights(count, uniforms);
+			}
+		}
+		this.#applyBackground();
+		this.requestRender();
+	}
+
+	/** The background: a colour "#rrggbb", "transparent" or "environment". */
+	setBackground(background) {
+		const { background: valid } = validateLighting({ background }, "setBackground");
+		this.background = valid;
+		this.#applyBackground();
+		this.requestRender();
+	}
+
+	/** scene.background of the background setting; the colour while the environment is missing. */
+	#applyBackground() {
+		const background = this.background ?? DEFAULT_BACKGROUND;
+		if (background === "environment" && this.environmentSettings && this.environment.texture) {
+			this.scene.background = this.environment.texture;
+		} else if (background === "transparent") {
+			this.scene.background = null;
+		} else {
+			this.scene.background = new Color(background.startsWith("#") ? background : DEFAULT_BACKGROUND);
+		}
+	}
+
+	/** Exposure: a multiplier of the radiance before tone mapping (1 leaves it). */
+	setExposure(exposure) {
+		this.renderer.toneMappingExposure = validateLighting({ exposure }, "setExposure").exposure;
+		this.requestRender();
+	}
+
+	get exposure() {
+		return this.renderer.toneMappingExposure;
+	}
+
+	/** The tone mapping: "neutral" (Khronos PBR Neutral), "aces" (ACES filmic) or "agx". */
+	setToneMapping(name) {
+		validateLighting({ toneMapping: name }, "setToneMapping");
+		this.toneMapping = name;
+		this.renderer.toneMapping = TONE_MAPPINGS[name];
+		this.requestRender();
+	}
+
+	/** The contact shadow under the models: {intensity 0…1 (0: none), softness 0…1}. */
+	setShadow(shadow) {
+		const { shadow: valid } = validateLighting({ shadow }, "setShadow");
+		if (valid.intensity !== undefined) this.contactShadow.intensity = valid.intensity;
+		if (valid.softness !== undefined && valid.softness !== this.contactShadow.softness) {
+			this.contactShadow.softness = valid.softness;
+			this.contactShadowDirty = true;
+		}
+		this.requestRender();
+	}
+
+	/** The lighting fields of a (validated, upgraded) scene, the defaults for those it lacks. */
+	#applyLighting(scene) {
+		this.background = scene.background ?? DEFAULT_LIGHTING.background;
+		this.setExposure(scene.exposure ?? DEFAULT_LIGHTING.exposure);
+		this.setToneMapping(scene.toneMapping ?? DEFAULT_LIGHTING.toneMapping);
+		this.setShadow({ ...DEFAULT_LIGHTING.shadow, ...scene.shadow });
+		this.#applyBackground();
 	}
 
 	setCamera({ position, target, fovDeg }) {
@@ -678,7 +928,7 @@ export class Viewer extends EventTarget {
 			if (this.accumulator.count < this.samples) this.#addSample();
 		}
 		this.restart = false;
-		this.accumulator.display(this.scene.background);
+		this.#display();
 		this.accumulator.finish(); // the frame's time includes the GPU's work (SwiftShader: CPU)
 		this.lastFrameMs = performance.now() - start;
 		this.mode = interactive
@@ -727,7 +977,7 @@ export class Viewer extends EventTarget {
 		this.accumulator.reset();
 		for (let i = 0; i < n; i++) this.#addSample();
 		this.restart = false;
-		this.accumulator.display(this.scene.background);
+		this.#display();
 		this.accumulator.finish();
 		this.lastFrameMs = performance.now() - start;
 		this.mode = this.accumulator.count < this.samples ? "refining" : "converged";
@@ -744,6 +994,11 @@ export class Viewer extends EventTarget {
 		return this.accumulator.readMean();
 	}
 
+	/** Shows the mean over the background (transparent: premultiplied alpha on the canvas). */
+	#display() {
+		this.accumulator.display(this.scene.background, { transparent: this.background === "transparent" });
+	}
+
 	/** The near plane at a hundredth of the distance to the orbit target (NEAR_PLANE_M). */
 	#fitNearPlane() {
 		const distance = this.camera.position.distanceTo(this.controls.target);
@@ -757,6 +1012,8 @@ export class Viewer extends EventTarget {
 	#addSample() {
 		const i = this.accumulator.count;
 		this.sampleUniform.value = i;
+		if (this.environmentSettings) this.environment.setSample(i);
+		this.#updateShadows();
 		if (i > 0) {
 			const { width, height } = this.accumulator;
 			const [x, y] = jitter(i);
@@ -766,6 +1023,19 @@ export class Viewer extends EventTarget {
 			this.accumulator.add(this.scene, this.camera);
 		} finally {
 			if (i > 0) this.camera.clearViewOffset();
+		}
+	}
+
+	/** The shadow maps and the contact shadow, when a light or a model has changed since. */
+	#updateShadows() {
+		if (this.shadowsDirty) {
+			this.renderer.shadowMap.needsUpdate = true; // the next render draws them, once
+			this.shadowsDirty = false;
+		}
+		if (this.contactShadowDirty) {
+			const roots = [...this.models.values()].map((m) => m.root);
+			this.contactShadow.update(this.renderer, this.scene, roots);
+			this.contactShadowDirty = false;
 		}
 	}
 
@@ -865,6 +1135,15 @@ export class Viewer extends EventTarget {
 			pixelRatio: this.renderer.getPixelRatio(),
 			accumulation: this.accumulator.type,
 			lights: this.lights.length,
+			environment: this.environmentSettings
+				? {
+						lights: this.#environmentLights().count,
+						sampling: this.environment.sampling,
+						width: this.environment.map?.width ?? 0,
+						height: this.environment.map?.height ?? 0,
+						...this.environment.timings,
+					}
+				: null,
 			materials: this.materials.size,
 			models: this.models.size,
 			bytesLoaded: this.bytesLoaded,
@@ -884,6 +1163,9 @@ export class Viewer extends EventTarget {
 	dispose() {
 		clearTimeout(this.interactionTimer);
 		this.clear();
+		this.environmentLoad?.abort(new Error("the viewer is disposed"));
+		this.environment.dispose();
+		this.contactShadow.dispose();
 		this.accumulator.dispose();
 		this.controls.dispose();
 		this.renderer.dispose();

@@ -15,6 +15,7 @@ uniform sampler2D meanTexture;
 uniform vec2 outputSize; // the canvas's drawing buffer, in pixels
 uniform bool scaled; // the mean is smaller than the canvas (the governor's render scale)
 uniform vec3 background; // in output colour (sRGB)
+uniform bool transparent; // no background: alpha is the coverage, colour premultiplied by it
 
 void main() {
 	vec4 mean = scaled ? texture(meanTexture, gl_FragCoord.xy / outputSize)
@@ -23,5 +24,6 @@ void main() {
 	gl_FragColor = vec4(mean.a > 0.0 ? mean.rgb / mean.a : vec3(0.0), 1.0);
 	#include <tonemapping_fragment>
 	#include <colorspace_fragment>
-	gl_FragColor = vec4(mix(background, gl_FragColor.rgb, coverage), 1.0);
+	gl_FragColor = transparent ? vec4(gl_FragColor.rgb * coverage, coverage)
+		: vec4(mix(background, gl_FragColor.rgb, coverage), 1.0);
 }

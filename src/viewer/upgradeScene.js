@@ -1,9 +1,13 @@
+import { SCENE_VERSION } from "./validateScene.js";
+
 // The older forms of knobs that version 1 scenes and commands may still hold, and the one form
 // the viewer works with (docs/scene.md, "Older forms"):
 //
 // - `quality` as a knobs object, {maxLobes?, residual?, lpcaComponents?}: the preset "full" with
 //   those knobs, so `quality: {maxLobes: 2}` is `quality: "full", knobs: {maxLobes: 2}`;
-// - `families` on a material (an edit, once): that material's `knobs.families`.
+// - `families` on a material (an edit, once): that material's `knobs.families`;
+// - version 1 (issue 15): no environment (null), where version 2 without the field has the studio
+//   environment ({}), as model-viewer opens in its neutral one.
 //
 // The viewer writes only the current form (getScene).
 
@@ -24,6 +28,8 @@ export function upgradeScene(scene) {
 	const upgraded = upgradeQuality(quality, knobs);
 	return {
 		...rest,
+		version: SCENE_VERSION,
+		environment: scene.environment === undefined ? (scene.version === 1 ? null : {}) : scene.environment,
 		materials: scene.materials.map(upgradeMaterial),
 		quality: upgraded.quality,
 		...(Object.keys(upgraded.knobs).length ? { knobs: upgraded.knobs } : {}),

@@ -11,8 +11,11 @@ import { validateSceneValues } from "./validateSceneValues.js";
 // Interpreted, not compiled to code: runs under a strict Content-Security-Policy.
 const validator = new Validator(sceneSchema, "7");
 
-/** The scene format version this viewer reads (docs/scene.md). */
-export const SCENE_VERSION = 1;
+/** The scene format version this viewer writes (docs/scene.md); it reads READ_VERSIONS. */
+export const SCENE_VERSION = 2;
+export const READ_VERSIONS = Object.freeze([1, 2]);
+/** What version 1 lacks (issue 15): the lighting fields. */
+const VERSION_2_FIELDS = ["environment", "exposure", "toneMapping", "shadow"];
 
 /**
  * The validator of one piece of the scene schema (a property's or a definition's schema), which
@@ -44,6 +47,20 @@ export function validateKnobs(knobs, where = "knobs") {
 	throw new Error(`${where}: ${field ? `field ${field}: ` : ""}${message}`);
 }
 
+/** A version 1 scene has none of version 2's lighting fields (they would be silently new). */
+function checkVersion1(document, where) {
+	const later = (field) => {
+		throw new Error(
+			`${where}: field ${field}: a version 2 field; the scene says version 1 (make it version 2)`,
+		);
+	};
+	for (const field of VERSION_2_FIELDS) if (document[field] !== undefined) later(field);
+	if (document.background !== undefined && !document.background.startsWith("#")) later("background");
+	document.lights?.forEach((l, i) => {
+		if (l.castShadow !== undefined) later(`lights/${i}/castShadow`);
+	});
+}
+
 /**
  * Checks a scene description (schemas/scene.schema.json) and what the schema cannot say: that its
  * assignments refer to models and materials it declares, with unique ids, that it does not
@@ -53,9 +70,9 @@ export function validateKnobs(knobs, where = "knobs") {
  * Error that names `where` and the field.
  */
 export function validateScene(document, where = "scene") {
-	if (document?.format === "spmm-scene" && document.version !== SCENE_VERSION) {
+	if (document?.format === "spmm-scene" && !READ_VERSIONS.includes(document.version)) {
 		throw new Error(
-			`${where}: field version: ${JSON.stringify(document.version)} is not supported; this viewer reads version ${SCENE_VERSION}`,
+			`${where}: field version: ${JSON.stringify(document.version)} is not supported; this viewer reads versions ${READ_VERSIONS.join(" and ")}`,
 		);
 	}
 	const result = validator.validate(document);
@@ -63,6 +80,7 @@ export function validateScene(document, where = "scene") {
 		const { field, message } = firstFailure(result);
 		throw new Error(`${where}: field ${field || "(root)"}: ${message}`);
 	}
+	if (document.version === 1) checkVersion1(document, where);
 	for (const kind of ["models", "materials"]) {
 		const seen = new Set();
 		document[kind].forEach((entry, i) => {

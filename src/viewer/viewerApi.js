@@ -2,6 +2,7 @@ import { COMMANDS, validateArgs } from "../embed/validateArgs.js";
 import { fetchJSON, urlName } from "../material/fetchFile.js";
 import { MAX_SCENE_BYTES } from "../material/limits.js";
 import { upgradeQuality } from "./upgradeScene.js";
+import { LIGHTING_FIELDS } from "./validateLighting.js";
 
 /**
  * The viewer's command functions (docs/embedding.md): one async function per protocol command,
@@ -75,6 +76,19 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 		async setLights({ lights }) {
 			viewer.setLights(lights);
 			return viewer.getScene().lights;
+		},
+
+		async setLighting({ environment, background, exposure, toneMapping, shadow }) {
+			if (environment !== undefined) {
+				const url = environment?.url === undefined ? {} : { url: resolve(environment.url) };
+				await viewer.setEnvironment(environment && { ...environment, ...url });
+			}
+			if (background !== undefined) viewer.setBackground(background);
+			if (exposure !== undefined) viewer.setExposure(exposure);
+			if (toneMapping !== undefined) viewer.setToneMapping(toneMapping);
+			if (shadow !== undefined) viewer.setShadow(shadow);
+			const scene = viewer.getScene();
+			return Object.fromEntries(LIGHTING_FIELDS.map((name) => [name, scene[name]]));
 		},
 
 		async setQuality(args) {
