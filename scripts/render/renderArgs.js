@@ -40,6 +40,12 @@ options:
   --quality PRESET   override the scene's quality preset: ${qualityPresets().join(", ")}
   --samples N        samples per pixel, 1-${SAMPLING.maxSamples} (default: the scene's samples, else ${SAMPLING.defaultSamples});
                      each costs about one frame
+  --environment ENV  override the scene's environment: studio (the one the viewer ships), none, or
+                     a .hdr / .exr path relative to the scene file (docs/environment.md)
+  --background BG    override the background: #rrggbb, transparent or environment
+  --exposure X       override the exposure (a multiplier before tone mapping, 0.001-1000)
+  --tone-mapping TM  override the tone mapping: ${TONE_MAPPING_NAMES.join(", ")}
+  --shadow X         override the contact shadow's intensity, 0-1
   --dist             render with the built app in dist/ (npm run build first)
   --timeout SECONDS  give up after this long (default ${DEFAULT_TIMEOUT_S})
   --quiet            no progress lines, only errors
@@ -57,6 +63,47 @@ exit codes:
 
 Chromium: $CHROME_PATH, else a system Chromium or Chrome (scripts/headless/findChromium.js).`;
 
+/** The tone mappings the scene schema allows. */
+const TONE_MAPPING_NAMES = readJson("schemas/scene.schema.json").properties.toneMapping.enum;
+
+/** A number option within [min, max], or undefined when absent; RenderError(2) otherwise. */
+function numberOption(values, name, min, max) {
+	if (values[name] === undefined) return undefined;
+	const x = Number(values[name]);
+	if (values[name].trim() === "" || !Number.isFinite(x) || x < min || x > max) {
+		fail(EXIT.usage, `--${name} ${values[name]}: a number from ${min} to ${max} is needed`);
+	}
+	return x;
+}
+
+/**
+ * The lighting overrides (issue 15): {environment?: "studio" | "none" | path, background?,
+ * exposure?, toneMapping?, shadow?}, checked here so a typo is a usage error (exit 2).
+ */
+function lightingOptions(values) {
+	const options = {};
+	if (values.environment !== undefined) {
+		if (values.environment === "") fail(EXIT.usage, "--environment: studio, none or a file is needed");
+		options.environment = values.environment;
+	}
+	if (values.background !== undefined) {
+		if (!/^#[0-9a-fA-F]{6}$/.test(values.background) && !["transparent", "environment"].includes(values.background))
+			fail(EXIT.usage, `--background ${values.background}: #rrggbb, transparent or environment is needed`);
+		options.background = values.background;
+	}
+	const exposure = numberOption(values, "exposure", 0.001, 1000);
+	if (exposure !== undefined) options.exposure = exposure;
+	const toneMapping = values["tone-mapping"];
+	if (toneMapping !== undefined) {
+		if (!TONE_MAPPING_NAMES.includes(toneMapping))
+			fail(EXIT.usage, `--tone-mapping ${toneMapping}: not one of ${TONE_MAPPING_NAMES.join(", ")}`);
+		options.toneMapping = toneMapping;
+	}
+	const shadow = numberOption(values, "shadow", 0, 1);
+	if (shadow !== undefined) options.shadow = shadow;
+	return options;
+}
+
 /** The options of a command line (without node and the script); throws RenderError(2). */
 export function parseRenderArgs(argv) {
 	let parsed;
@@ -70,6 +117,11 @@ export function parseRenderArgs(argv) {
 				height: { type: "string" },
 				quality: { type: "string" },
 				samples: { type: "string" },
+				environment: { type: "string" },
+				background: { type: "string" },
+				exposure: { type: "string" },
+				"tone-mapping": { type: "string" },
+				shadow: { type: "string" },
 				dist: { type: "boolean", default: false },
 				timeout: { type: "string" },
 				quiet: { type: "boolean", default: false },
@@ -119,6 +171,7 @@ export function parseRenderArgs(argv) {
 		height: size("height"),
 		quality: values.quality,
 		samples,
+		lighting: lightingOptions(values),
 		dist: values.dist,
 		timeoutMs: timeout * 1000,
 		quiet: values.quiet,

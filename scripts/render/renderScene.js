@@ -4,6 +4,7 @@ import { dirname, resolve } from "node:path";
 import { isInside } from "./confinePath.js";
 import { EXIT, fail, RenderError } from "./exitCodes.js";
 import { interrupted, keepingSignals } from "./interrupts.js";
+import { applyLighting } from "./applyLighting.js";
 import { readScene } from "./readScene.js";
 import { DEFAULT_SIZE, parseRenderArgs, SAMPLING, usage } from "./renderArgs.js";
 import { renderPage } from "./renderPage.js";
@@ -64,7 +65,7 @@ export async function main(
 	let server;
 	let chromium;
 	try {
-		const document = await readScene(scenePath);
+		const document = applyLighting(await readScene(scenePath), options.lighting ?? {});
 		const { root, sceneFolder } = renderRoot(scenePath, options.root && resolve(cwd, options.root));
 		const assets = sceneAssets(document, scenePath, root);
 		await checkOutput(out);

@@ -5,7 +5,8 @@ import { EXIT, fail } from "./exitCodes.js";
 
 /**
  * The files a scene loads, checked before the browser starts: every model's URL and those of the
- * materials an assignment uses (the viewer loads no other) must be a path relative to the scene
+ * materials an assignment uses (the viewer loads no other), and the environment's (issue 15; without
+ * one the viewer's own studio environment, served with the app), must be a path relative to the scene
  * file that stays inside `root` (scripts/render/confinePath.js) and names a file. Absolute URLs
  * and paths starting with / are refused, and so is any path outside the root, with
  * RenderError(3) naming the field; a file that is not there is RenderError(4). data: URLs make no
@@ -18,9 +19,10 @@ import { EXIT, fail } from "./exitCodes.js";
 export function sceneAssets(document, scenePath, root) {
 	const used = new Set(document.assignments.map((a) => a.material));
 	const assets = [];
-	for (const kind of ["models", "materials"]) {
-		document[kind].forEach((entry, i) => {
-			const field = `${kind}/${i}/url`;
+	const environment = document.environment?.url ? [document.environment] : [];
+	for (const kind of ["models", "materials", "environment"]) {
+		(kind === "environment" ? environment : document[kind]).forEach((entry, i) => {
+			const field = kind === "environment" ? "environment/url" : `${kind}/${i}/url`;
 			const url = entry.url;
 			const at = `${scenePath}: field ${field}: ${url}`;
 			if (/^data:/i.test(url)) return;

@@ -93,6 +93,11 @@ async function spmmRender({ scene, baseUrl, where, width, height, samples }) {
 			return { ok: false, kind: "asset", message: error.message, url: error.url };
 		return { ok: false, kind: "scene", message: error.message };
 	}
+	// The app goes on under the studio environment when a scene's fails; a render must not (issue 15).
+	if (viewer.environmentError) {
+		const url = new URL(scene.environment?.url ?? "", baseUrl).href;
+		return { ok: false, kind: "asset", message: viewer.environmentError.message, url };
+	}
 	const loadMs = performance.now() - start;
 	// Every load has finished; screenshot() accumulates the samples at this size and reads the
 	// mean back in the same task, so the frames that requestRender() queued cannot race it.

@@ -17,19 +17,25 @@ import { FullScreenQuad } from "three/examples/jsm/postprocessing/Pass.js";
 import { HorizontalBlurShader } from "three/examples/jsm/shaders/HorizontalBlurShader.js";
 import { VerticalBlurShader } from "three/examples/jsm/shaders/VerticalBlurShader.js";
 
-/** The blur's tap spacing at softness 1, as a fraction of the models' xz extent: one texel of model-viewer's softest map (64 texels, Shadow.ts LOG_MIN_RESOLUTION). */
+/**
+ * The blur's tap spacing at softness 1, as a fraction of the models' xz extent: one texel of
+ * model-viewer's softest map (64 texels, Shadow.ts LOG_MIN_RESOLUTION).
+ */
 const TAP_FRACTION = 1 / 64;
 /** Taps each side of the centre in three's blur shaders (9 taps a pass). */
 const TAPS = 4;
-/** The second blur's spacing relative to the first: webgl_shadow_contact's smallest that hides the first's banding. */
+/** The second blur's spacing over the first's (webgl_shadow_contact: the least that hides its banding). */
 const SECOND_BLUR = 0.4;
 /** Empty texels kept around the blurred shadow, so that the clamped edge of the map stays 0. */
 const PAD_TEXELS = 2;
-/** How far below the models' bottom the plane lies, as a fraction of their largest dimension (model-viewer's setOffset): no z-fighting with the soles. */
+/**
+ * How far below the models' bottom the plane lies, as a fraction of their largest dimension
+ * (model-viewer's setOffset): no z-fighting with the soles.
+ */
 const OFFSET_FRACTION = 1e-3;
 /** The least fade height, as a fraction of the largest dimension: flat models still get a shadow. */
 const MIN_FADE_FRACTION = 1e-2;
-/** model-viewer's DEFAULT_HARD_INTENSITY: hard shadows are not lightened by the blur, so they are drawn lighter. */
+/** model-viewer's DEFAULT_HARD_INTENSITY: a hard shadow, not lightened by a blur, is drawn lighter. */
 const HARD_INTENSITY = 0.3;
 /** The line of three's depth shader (BasicDepthPacking) that the darkness replaces. */
 const DEPTH_LINE = "gl_FragColor = vec4( vec3( 1.0 - fragCoordZ ), opacity );";
@@ -160,8 +166,9 @@ export class ContactShadow {
 
 	/**
 	 * Fits the plane under `roots` (the models' Object3Ds) and renders the shadow. Restores the
-	 * renderer's render target, clear colour and alpha, autoClear and xr.enabled, and the scene's
-	 * overrideMaterial and background. No roots, or a box with no xz extent, hides the plane.
+	 * renderer's render target, clear colour and alpha, autoClear, xr.enabled and
+	 * shadowMap.enabled (its needsUpdate stays as it was), and the scene's overrideMaterial and
+	 * background. No roots, or a box with no xz extent, hides the plane.
 	 * @param {import("three").WebGLRenderer} renderer
 	 * @param {import("three").Scene} scene - what the shadow camera draws (the plane is hidden)
 	 * @param {Iterable<import("three").Object3D>} roots
@@ -222,6 +229,7 @@ export class ContactShadow {
 			clearAlpha: renderer.getClearAlpha(),
 			autoClear: renderer.autoClear,
 			xr: renderer.xr.enabled,
+			shadowMap: renderer.shadowMap.enabled,
 			override: scene.overrideMaterial,
 			background: scene.background,
 			visible: this.object.visible,
@@ -233,6 +241,9 @@ export class ContactShadow {
 			renderer.setClearColor(0x000000, 0);
 			renderer.autoClear = true;
 			renderer.xr.enabled = false; // an offscreen pass, as model-viewer's
+			// The lights' shadow maps are not needed here, and a render with them would spend the
+			// viewer's shadowMap.needsUpdate (autoUpdate off) on this pass.
+			renderer.shadowMap.enabled = false;
 			renderer.setRenderTarget(this.#target);
 			renderer.render(scene, this.#camera);
 			scene.overrideMaterial = saved.override;
@@ -246,6 +257,7 @@ export class ContactShadow {
 			scene.background = saved.background;
 			scene.overrideMaterial = saved.override;
 			renderer.xr.enabled = saved.xr;
+			renderer.shadowMap.enabled = saved.shadowMap;
 			renderer.autoClear = saved.autoClear;
 			renderer.setClearColor(saved.clearColor, saved.clearAlpha);
 			renderer.setRenderTarget(saved.target);
@@ -278,10 +290,10 @@ export class ContactShadow {
 		this.#target.dispose();
 		this.#blurTarget.dispose();
 		this.#darkness.dispose();
-		for (const quad of [this.#horizontal, this.#vertical]) {
-			quad.material.dispose();
-			quad.dispose();
-		}
+		// Not the quads' geometry: three's Pass.js shares one among all FullScreenQuads (the
+		// Accumulator's too).
+		this.#horizontal.material.dispose();
+		this.#vertical.material.dispose();
 		this.object.material.dispose();
 		this.object.geometry.dispose();
 		this.object.visible = false;

@@ -17,7 +17,8 @@ import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import constants from "../../schemas/constants.json" with { type: "json" };
 import { DEFAULT_ENVIRONMENT_LIGHTS, MAX_LIGHTS } from "../material/constants.js";
-import { fetchBytes } from "../material/fetchFile.js";
+import { parseEnvironment } from "../environment/parseEnvironment.js";
+import { fetchBytes, urlName } from "../material/fetchFile.js";
 import { EDIT_NAMES, effectiveKnobs, KNOB_NAMES, PRESET_NAMES, pickEdits } from "../material/knobs.js";
 import { SPMMLoader } from "../material/SPMMLoader.js";
 import { SPMMMaterial } from "../material/SPMMMaterial.js";
@@ -178,6 +179,9 @@ export class Viewer extends EventTarget {
 			// keep (DataTexture arrays, geometry buffers) on the next render.
 			this.contextLost = false;
 			this.restart = true;
+			// The shadow maps' and the contact shadow's contents went with the context.
+			this.shadowsDirty = true;
+			this.contactShadowDirty = true;
 			this.render();
 			this.dispatchEvent(new Event("contextrestored"));
 		});
@@ -686,9 +690,10 @@ export class Viewer extends EventTarget {
 	 * Standard materials get its PMREM, SPMMs `lights` directional lights (median cut; with
 	 * sampling "accumulate" importance-sampled ones on every later sample of the accumulation).
 	 * A file that fails to load or parse reports the error (and throws it) and leaves the
-	 * studio environment in its place, so the product never goes dark.
+	 * studio environment in its place, so the product never goes dark. `bytes` (with `name`, for
+	 * messages): the file's contents, read instead of fetching a URL (the app's file picker).
 	 */
-	async setEnvironment(settings, { signal, where = "setEnvironment" } = {}) {
+	async setEnvironment(settings, { signal, where = "setEnvironment", bytes, name = "environment file" } = {}) {
 		const valid = validateLighting(
 			{ environment: settings },
 			where.replace(/: field environment$/, ""),
@@ -704,14 +709,16 @@ export class Viewer extends EventTarget {
 		const abort = () => controller.abort(signal.reason);
 		signal?.addEventListener("abort", abort);
 		const environment = this.environment;
-		const url = valid.url ?? STUDIO_ENVIRONMENT_URL;
+		const url = bytes ? `bytes:${name}` : (valid.url ?? STUDIO_ENVIRONMENT_URL);
 		try {
-			if (environment.url !== url) {
-				const map = await loadEnvironment(url, {
-					signal: controller.signal,
-					where: valid.url ? url : "the studio environment",
-					onProgress: (loaded, total) => this.progress(loaded, total),
-				});
+			if (environment.url !== url || bytes) {
+				const map = bytes
+					? parseEnvironment(bytes, name)
+					: await loadEnvironment(url, {
+							signal: controller.signal,
+							where: valid.url ? urlName(url) : "the studio environment",
+							onProgress: (loaded, total) => this.progress(loaded, total),
+						});
 				if (controller.signal.aborted) throw controller.signal.reason;
 				environment.setMap(map);
 				environment.url = url;
@@ -720,7 +727,7 @@ export class Viewer extends EventTarget {
 			environment.setSampling(valid.sampling ?? "accumulate");
 			environment.setIntensity(valid.intensity ?? 1);
 			environment.setRotation(valid.rotationDeg ?? 0);
-			this.environmentSettings = { ...valid };
+			this.environmentSettings = { ...valid, ...(bytes ? { url: url } : {}) };
 		} catch (error) {
 			if (controller.signal.aborted && this.environmentLoad !== controller) throw error; // superseded
 			// The viewer keeps running, lit: the studio environment stands in (issue 15).

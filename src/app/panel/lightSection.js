@@ -1,9 +1,12 @@
 import { MAX_LIGHTS } from "../../material/constants.js";
 import { anglesFromDirection, directionFromAngles } from "../lightAngles.js";
 import { hexFromRgb, rgbFromHex } from "./hexColor.js";
-import { el, row, section, slider } from "./panelElements.js";
+import { checkbox, el, row, section, slider } from "./panelElements.js";
 
-/** The light editor: azimuth, elevation, intensity and colour of each light; add and remove. */
+/**
+ * The light editor: azimuth, elevation, intensity, colour and shadow map (issue 15) of each light;
+ * add and remove.
+ */
 export function lightSection(viewer) {
 	const node = section("Lights");
 	const render = () => {
@@ -17,6 +20,7 @@ export function lightSection(viewer) {
 				lights[i].direction = directionFromAngles(next.azimuth, next.elevation);
 				if (change.intensity !== undefined) lights[i].intensity = change.intensity;
 				if (change.color) lights[i].color = change.color;
+				if (change.castShadow !== undefined) lights[i].castShadow = change.castShadow;
 				viewer.setLights(lights);
 			};
 			node.append(
@@ -43,6 +47,10 @@ export function lightSection(viewer) {
 							value: hexFromRgb(light.color),
 							oninput: (e) => update({ color: rgbFromHex(e.target.value) }),
 						}),
+					),
+					row(
+						"shadow",
+						checkbox(Boolean(light.castShadow), (v) => update({ castShadow: v })),
 					),
 					el("button", {
 						type: "button",
