@@ -87,7 +87,10 @@ function lightingOptions(values) {
 		options.environment = values.environment;
 	}
 	if (values.background !== undefined) {
-		if (!/^#[0-9a-fA-F]{6}$/.test(values.background) && !["transparent", "environment"].includes(values.background))
+		if (
+			!/^#[0-9a-fA-F]{6}$/.test(values.background) &&
+			!["transparent", "environment"].includes(values.background)
+		)
 			fail(EXIT.usage, `--background ${values.background}: #rrggbb, transparent or environment is needed`);
 		options.background = values.background;
 	}

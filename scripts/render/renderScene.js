@@ -1,10 +1,10 @@
 import { randomBytes } from "node:crypto";
 import { realpathSync, statSync } from "node:fs";
 import { dirname, resolve } from "node:path";
+import { applyLighting } from "./applyLighting.js";
 import { isInside } from "./confinePath.js";
 import { EXIT, fail, RenderError } from "./exitCodes.js";
 import { interrupted, keepingSignals } from "./interrupts.js";
-import { applyLighting } from "./applyLighting.js";
 import { readScene } from "./readScene.js";
 import { DEFAULT_SIZE, parseRenderArgs, SAMPLING, usage } from "./renderArgs.js";
 import { renderPage } from "./renderPage.js";

@@ -44,7 +44,15 @@ export function controlPanel(viewer, { container, onError = console.error } = {}
 	};
 	const files = fileSection(viewer, { guard, onModel: () => slots.render(), onScene: refresh });
 
-	root.replaceChildren(quality.node, materials.node, slots.node, lighting.node, lights.node, files, stats.node);
+	root.replaceChildren(
+		quality.node,
+		materials.node,
+		slots.node,
+		lighting.node,
+		lights.node,
+		files,
+		stats.node,
+	);
 	refresh();
 	return { refresh };
 }

@@ -39,6 +39,12 @@ export class EnvironmentLighting {
 		this.uniforms = { spmmEnvDirections: { value: [] }, spmmEnvColors: { value: [] } };
 		this.timings = {}; // milliseconds of the last preprocessing: medianCutMs, samplerMs, pmremMs
 		this.sample = -1; // the sample index the uniforms hold
+		/**
+		 * Added to the index of the importance-sampled lights (samples ≥ 1): 0 in the viewer; a
+		 * benchmark renders independent estimates with different offsets.
+		 */
+		this.sampleOffset = 0;
+		this.offsetInUniforms = 0;
 	}
 
 	/** Replaces the map (a parsed one: src/environment/parseEnvironment.js) and prepares it. */
@@ -115,7 +121,9 @@ export class EnvironmentLighting {
 	 */
 	lightsFor(index) {
 		const lights =
-			index === 0 || this.sampling === "median-cut" ? this.lights : this.sampler.sampleLights(index);
+			index === 0 || this.sampling === "median-cut"
+				? this.lights
+				: this.sampler.sampleLights(index + this.sampleOffset);
 		const turn = this.euler;
 		return lights.map((l) => ({
 			direction: new Vector3(...l.direction).applyEuler(turn).normalize(),
@@ -127,7 +135,8 @@ export class EnvironmentLighting {
 	setSample(index) {
 		if (!this.map) return;
 		const key = this.sampling === "median-cut" ? 0 : index;
-		if (key === this.sample) return;
+		if (key === this.sample && this.offsetInUniforms === this.sampleOffset) return;
+		this.offsetInUniforms = this.sampleOffset;
 		const lights = this.lightsFor(key);
 		lights.forEach((l, i) => {
 			this.uniforms.spmmEnvDirections.value[i].copy(l.direction);

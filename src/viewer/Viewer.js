@@ -16,8 +16,8 @@ import {
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import constants from "../../schemas/constants.json" with { type: "json" };
-import { DEFAULT_ENVIRONMENT_LIGHTS, MAX_LIGHTS } from "../material/constants.js";
 import { parseEnvironment } from "../environment/parseEnvironment.js";
+import { DEFAULT_ENVIRONMENT_LIGHTS, MAX_LIGHTS } from "../material/constants.js";
 import { fetchBytes, urlName } from "../material/fetchFile.js";
 import { EDIT_NAMES, effectiveKnobs, KNOB_NAMES, PRESET_NAMES, pickEdits } from "../material/knobs.js";
 import { SPMMLoader } from "../material/SPMMLoader.js";
@@ -161,6 +161,11 @@ export class Viewer extends EventTarget {
 		this.accumulator = new Accumulator(this.renderer);
 		this.sampleUniform = { value: 0 }; // spmmSample of every SPMMMaterial: the sample index
 		this.samples = DEFAULT_SAMPLES;
+		/**
+		 * Whether samples after the first are jittered within the pixel (antialiasing). Off only
+		 * for benchmarks that isolate another sampling (bench/environment: the environment's).
+		 */
+		this.jitter = true;
 		this.frameBudgetMs = DEFAULT_FRAME_BUDGET_MS;
 		this.interacting = false;
 		this.governor = initialGovernor(); // its scale and preset while interacting
@@ -693,7 +698,10 @@ export class Viewer extends EventTarget {
 	 * studio environment in its place, so the product never goes dark. `bytes` (with `name`, for
 	 * messages): the file's contents, read instead of fetching a URL (the app's file picker).
 	 */
-	async setEnvironment(settings, { signal, where = "setEnvironment", bytes, name = "environment file" } = {}) {
+	async setEnvironment(
+		settings,
+		{ signal, where = "setEnvironment", bytes, name = "environment file" } = {},
+	) {
 		const valid = validateLighting(
 			{ environment: settings },
 			where.replace(/: field environment$/, ""),
@@ -1021,7 +1029,8 @@ export class Viewer extends EventTarget {
 		this.sampleUniform.value = i;
 		if (this.environmentSettings) this.environment.setSample(i);
 		this.#updateShadows();
-		if (i > 0) {
+		const jittered = i > 0 && this.jitter;
+		if (jittered) {
 			const { width, height } = this.accumulator;
 			const [x, y] = jitter(i);
 			this.camera.setViewOffset(width, height, x, y, width, height);
@@ -1029,7 +1038,7 @@ export class Viewer extends EventTarget {
 		try {
 			this.accumulator.add(this.scene, this.camera);
 		} finally {
-			if (i > 0) this.camera.clearViewOffset();
+			if (jittered) this.camera.clearViewOffset();
 		}
 	}
 

@@ -11,6 +11,7 @@ import { createServer, request as httpRequest } from "node:http";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { afterAll, beforeAll, describe, expect, it } from "vitest";
+import { applyLighting } from "../../scripts/render/applyLighting.js";
 import { confinePath, decodeFully, lexicalTarget } from "../../scripts/render/confinePath.js";
 import { EXIT } from "../../scripts/render/exitCodes.js";
 import { CANVAS, parseRenderArgs, SAMPLING, usage } from "../../scripts/render/renderArgs.js";
@@ -61,6 +62,40 @@ describe("parseRenderArgs", () => {
 		expect(parseRenderArgs(["s.json", "o.png", "--root", ".."]).root).toBe("..");
 	});
 
+	it("reads the lighting overrides of issue 15 and applies them to a scene", () => {
+		const { lighting } = parseRenderArgs([
+			"s.json",
+			"o.png",
+			...["--environment", "env/sky.exr", "--background", "transparent", "--exposure", "1.5"],
+			...["--tone-mapping", "aces", "--shadow", "0.4"],
+		]);
+		expect(lighting).toEqual({
+			environment: "env/sky.exr",
+			background: "transparent",
+			exposure: 1.5,
+			toneMapping: "aces",
+			shadow: 0.4,
+		});
+		const v1 = { format: "spmm-scene", version: 1, background: "#000000" };
+		expect(applyLighting({ ...v1 }, {})).toEqual(v1);
+		expect(applyLighting({ ...v1 }, { exposure: 2 })).toEqual({
+			...v1,
+			version: 2,
+			environment: null,
+			exposure: 2,
+		});
+		const v2 = { version: 2, environment: { url: "a.hdr", intensity: 2 } };
+		expect(applyLighting(structuredClone(v2), { environment: "studio" }).environment).toEqual({
+			intensity: 2,
+		});
+		expect(applyLighting(structuredClone(v2), { environment: "none" }).environment).toBeNull();
+		expect(applyLighting(structuredClone(v2), { environment: "b.exr", shadow: 0.3 })).toEqual({
+			version: 2,
+			environment: { url: "b.exr", intensity: 2 },
+			shadow: { intensity: 0.3 },
+		});
+	});
+
 	it("takes its size limits from schemas/constants.json", () => {
 		expect(CANVAS).toEqual(constants.canvas);
 		const { minSize, maxSize } = constants.canvas;
@@ -83,6 +118,11 @@ describe("parseRenderArgs", () => {
 			"--dist",
 			"--timeout",
 			"--quiet",
+			"--environment",
+			"--background",
+			"--exposure",
+			"--tone-mapping",
+			"--shadow",
 		])
 			expect(usage()).toContain(option);
 		for (const code of [0, 1, 2, 3, 4, 5, 6]) expect(usage()).toMatch(new RegExp(`^ {2}${code} {2}`, "m"));
@@ -101,6 +141,12 @@ describe("parseRenderArgs", () => {
 		[["s.json", "o.png", "--samples", "1e3"], "--samples 1e3: an integer"],
 		[["s.json", "o.png", "--root="], "--root: a folder is needed"],
 		[["s.json", "o.png", "--fast"], "Unknown option '--fast'"],
+		[["s.json", "o.png", "--exposure", "0"], "--exposure 0: a number from 0.001 to 1000"],
+		[["s.json", "o.png", "--exposure", "x"], "--exposure x: a number"],
+		[["s.json", "o.png", "--shadow", "1.5"], "--shadow 1.5: a number from 0 to 1"],
+		[["s.json", "o.png", "--tone-mapping", "filmic"], "--tone-mapping filmic: not one of neutral, aces, agx"],
+		[["s.json", "o.png", "--background", "white"], "--background white: #rrggbb, transparent or environment"],
+		[["s.json", "o.png", "--environment="], "--environment: studio, none or a file is needed"],
 	])("exits 2 on %j", (argv, message) => {
 		const result = codeOf(() => parseRenderArgs(argv));
 		expect(result.code).toBe(EXIT.usage);

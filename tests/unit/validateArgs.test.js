@@ -14,6 +14,19 @@ const VALID = {
 	assignMaterial: { model: "shoe", slot: "upper", material: "denim", scale: 2 },
 	setCamera: { position: [0.3, 0.2, 0.3], target: [0, 0.04, 0], fovDeg: 35 },
 	setLights: { lights: [{ direction: [0, 1, 0], color: [1, 1, 1], intensity: 3 }] },
+	setLighting: {
+		environment: {
+			url: "env/studio.hdr",
+			intensity: 1.5,
+			rotationDeg: 90,
+			lights: 32,
+			sampling: "median-cut",
+		},
+		background: "environment",
+		exposure: 1.2,
+		toneMapping: "agx",
+		shadow: { intensity: 0.5, softness: 0.3 },
+	},
 	setQuality: { quality: "fast" },
 	setKnobs: { material: "denim", maxLobes: 3, families: ["lambertian"] },
 	setSamples: { samples: 16, frameBudgetMs: 50 },
@@ -79,7 +92,14 @@ describe("validateArgs", () => {
 
 	it.each(
 		[
-			["loadScene", { scene: { ...demoScene(), version: 2 } }, "version: 2 is not supported"],
+			["loadScene", { scene: { ...demoScene(), version: 3 } }, "version: 3 is not supported"],
+			["setLighting", {}, "give at least one lighting field"],
+			["setLighting", { exposure: -1 }, "field exposure"],
+			["setLighting", { toneMapping: "filmic" }, "field toneMapping"],
+			["setLighting", { environment: { url: "JavaScript:alert(1)" } }, "environment/url"],
+			["setLighting", { environment: { lights: 100 } }, "field environment"],
+			["setLighting", { shadow: { softness: 2 } }, "field shadow/softness"],
+			["setLighting", { fog: 1 }, "unknown field fog"],
 			["loadScene", { scene: { ...demoScene(), models: "shoe" } }, "field models"],
 			[
 				"loadScene",

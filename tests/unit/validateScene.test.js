@@ -4,6 +4,14 @@ import { upgradeMaterial, upgradeQuality, upgradeScene } from "../../src/viewer/
 import { validateKnobs, validateScene } from "../../src/viewer/validateScene.js";
 
 const scene = (name = "demo") => JSON.parse(readFileSync(`public/scenes/${name}.json`, "utf8"));
+/** The demo as version 1 wrote it: none of version 2's lighting fields (issue 15). */
+function version1(s) {
+	s.version = 1;
+	for (const key of ["environment", "exposure", "toneMapping", "shadow"]) delete s[key];
+	s.background = "#20242a";
+	for (const light of s.lights) delete light.castShadow;
+	return s;
+}
 
 describe("validateScene", () => {
 	it.each(readdirSync("public/scenes").map((f) => f.replace(/\.json$/, "")))(
@@ -33,8 +41,48 @@ describe("validateScene", () => {
 		expect(validateScene(old)).toBe(old);
 	});
 
+	it("reads version 1 as no environment, and version 2 without one as the studio environment", () => {
+		const old = upgradeScene(validateScene(version1(scene())));
+		expect(old.version).toBe(2);
+		expect(old.environment).toBeNull();
+		const current = scene();
+		delete current.environment;
+		expect(upgradeScene(validateScene(current)).environment).toEqual({});
+		expect(upgradeScene(validateScene(scene())).environment).toEqual(scene().environment);
+	});
+
 	it.each([
-		["an old or future version", (s) => (s.version = 2), "field version: 2 is not supported"],
+		["a future version", (s) => (s.version = 3), "field version: 3 is not supported"],
+		[
+			"version 0",
+			(s) => (s.version = 0),
+			"field version: 0 is not supported; this viewer reads versions 1 and 2",
+		],
+		[
+			"a version 1 scene with an environment",
+			(s) => Object.assign(s, { version: 1, environment: {} }),
+			"field environment: a version 2 field; the scene says version 1",
+		],
+		[
+			"a version 1 scene with an environment background",
+			(s) => Object.assign(version1(s), { background: "environment" }),
+			"field background: a version 2 field",
+		],
+		[
+			"a version 1 light that casts a shadow",
+			(s) => {
+				version1(s).lights[0].castShadow = true;
+			},
+			"field lights/0/castShadow: a version 2 field",
+		],
+		["an environment of 0 lights", (s) => (s.environment = { lights: 0 }), "field environment"],
+		["an environment of 65 lights", (s) => (s.environment = { lights: 65 }), "field environment"],
+		["an unknown sampling", (s) => (s.environment = { sampling: "random" }), "field environment"],
+		["a javascript: environment", (s) => (s.environment = { url: "javascript:x" }), "field environment"],
+		["an unknown tone mapping", (s) => (s.toneMapping = "reinhard"), "field toneMapping"],
+		["exposure 0", (s) => (s.exposure = 0), "field exposure"],
+		["a contact shadow above 1", (s) => (s.shadow = { intensity: 2 }), "field shadow/intensity"],
+		["an unknown background word", (s) => (s.background = "white"), "field background"],
 		["another format", (s) => (s.format = "gltf"), "field format"],
 		["a missing field", (s) => delete s.assignments, 'required property "assignments"'],
 		["an unknown field", (s) => (s.extra = 1), "field extra: unknown field"],

@@ -78,22 +78,44 @@ export function lightingSection(viewer, { guard }) {
 				row("colour", colour),
 				row(
 					"exposure",
-					slider(0.1, 4, 0.05, viewer.exposure, guard((v) => viewer.setExposure(v))),
+					slider(
+						0.1,
+						4,
+						0.05,
+						viewer.exposure,
+						guard((v) => viewer.setExposure(v)),
+					),
 				),
 				row(
 					"tone mapping",
-					select(Object.keys(TONE_MAPPINGS), viewer.toneMapping, guard((v) => viewer.setToneMapping(v))),
+					select(
+						Object.keys(TONE_MAPPINGS),
+						viewer.toneMapping,
+						guard((v) => viewer.setToneMapping(v)),
+					),
 				),
 			),
 			group(
 				"contact shadow",
 				row(
 					"intensity",
-					slider(0, 1, 0.05, shadow.intensity, guard((v) => viewer.setShadow({ intensity: v }))),
+					slider(
+						0,
+						1,
+						0.05,
+						shadow.intensity,
+						guard((v) => viewer.setShadow({ intensity: v })),
+					),
 				),
 				row(
 					"softness",
-					slider(0, 1, 0.05, shadow.softness, guard((v) => viewer.setShadow({ softness: v }))),
+					slider(
+						0,
+						1,
+						0.05,
+						shadow.softness,
+						guard((v) => viewer.setShadow({ softness: v })),
+					),
 				),
 			),
 		);
