@@ -189,34 +189,45 @@ function parseExr(view, buffer, where) {
 	return map;
 }
 
-/** The first part's data window size, from the header's attributes (name, type, size, value). */
+/**
+ * The first part's data window size, from the header's attributes (name, type, size, value).
+ * Every header is walked to its end (all parts of a multi-part file), because EXRLoader reads
+ * header strings past the end of a truncated file without stopping.
+ */
 function exrDataWindow(view, where) {
 	const dv = new DataView(view.buffer, view.byteOffset, view.byteLength);
 	const truncated = () => new Error(`${where}: EXR header truncated at byte ${view.length}`);
+	if (view.length < 8) throw truncated();
+	const multiPart = (dv.getUint32(4, true) & 0x1000) !== 0; // version field, bit 12
 	const cString = (at) => {
 		let end = at;
 		while (end < view.length && view[end] !== 0) end++;
 		if (end >= view.length) throw truncated();
-		return [String.fromCharCode(...view.subarray(at, end)), end + 1];
+		return [String.fromCharCode(...view.subarray(at, Math.min(end, at + 256))), end + 1];
 	};
+	let size = null;
 	let pos = 8; // magic number and version field
-	for (;;) {
-		if (pos >= view.length) throw truncated();
-		const [name, afterName] = cString(pos);
-		if (name === "") break;
-		const [, afterType] = cString(afterName);
-		if (afterType + 4 > view.length) throw truncated();
-		const size = dv.getInt32(afterType, true);
-		const value = afterType + 4;
-		if (size < 0 || value + size > view.length) throw truncated();
-		if (name === "dataWindow") {
-			if (size !== 16) throw new Error(`${where}: EXR dataWindow is ${size} bytes, not a box2i (16)`);
-			const [xMin, yMin, xMax, yMax] = [0, 4, 8, 12].map((o) => dv.getInt32(value + o, true));
-			return { width: xMax - xMin + 1, height: yMax - yMin + 1 };
+	for (let part = 0; ; part++) {
+		if (part > 0 && (!multiPart || cString(pos)[0] === "")) break; // multi-part: an empty header ends
+		for (;;) {
+			const [name, afterName] = cString(pos);
+			pos = afterName;
+			if (name === "") break;
+			const [, afterType] = cString(afterName);
+			if (afterType + 4 > view.length) throw truncated();
+			const bytes = dv.getInt32(afterType, true);
+			const value = afterType + 4;
+			if (bytes < 0 || value + bytes > view.length) throw truncated();
+			if (name === "dataWindow" && part === 0) {
+				if (bytes !== 16) throw new Error(`${where}: EXR dataWindow is ${bytes} bytes, not a box2i (16)`);
+				const [xMin, yMin, xMax, yMax] = [0, 4, 8, 12].map((o) => dv.getInt32(value + o, true));
+				size = { width: xMax - xMin + 1, height: yMax - yMin + 1 };
+			}
+			pos = value + bytes;
 		}
-		pos = value + size;
 	}
-	throw new Error(`${where}: EXR header has no dataWindow`);
+	if (size === null) throw new Error(`${where}: EXR header has no dataWindow`);
+	return size;
 }
 
 function flipRows(data, width, height) {

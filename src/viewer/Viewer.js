@@ -740,7 +740,8 @@ export class Viewer extends EventTarget {
 			if (controller.signal.aborted && this.environmentLoad !== controller) throw error; // superseded
 			// The viewer keeps running, lit: the studio environment stands in (issue 15).
 			if (url !== STUDIO_ENVIRONMENT_URL) {
-				await this.setEnvironment({ ...valid, url: undefined }).catch(() => {});
+				const { url: _failed, ...studio } = valid;
+				await this.setEnvironment(studio).catch(() => {}); // the studio file is the viewer's own
 			}
 			if (!signal?.aborted) this.reportError(error);
 			throw error;
