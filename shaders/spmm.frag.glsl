@@ -50,6 +50,13 @@ layout(location = 0) out highp vec4 pc_fragColor;
 uniform vec3 spmmEnvDirections[SPMM_ENV_LIGHTS];
 uniform vec3 spmmEnvColors[SPMM_ENV_LIGHTS];
 #endif
+#if SPMM_ENV_SHADOWS > 0
+// The first SPMM_ENV_SHADOWS environment lights (the strongest of the median cut, and on later
+// samples the importance-sampled light of each one's region) are multiplied by the shadow map of
+// three's directional light spmmEnvShadowOffset + i: a shadow-only light in the median cut's
+// direction (src/viewer/Viewer.js, docs/shadows.md).
+uniform int spmmEnvShadowOffset;
+#endif
 
 #if NUM_DIR_LIGHTS > 0
 // The shadow-map visibility of each of three's directional lights at this fragment (1 for a
@@ -58,7 +65,9 @@ float spmmLightShadow[NUM_DIR_LIGHTS];
 #endif
 
 // The viewer holds at most SPMM_MAX_LIGHTS lights (the scene schema's lights maxItems).
-#if NUM_DIR_LIGHTS > SPMM_MAX_LIGHTS
+// The viewer holds at most SPMM_MAX_LIGHTS lights (the scene schema's lights maxItems), and
+// SPMM_ENV_SHADOWS shadow-only lights for the environment's strongest lights (issue 15).
+#if NUM_DIR_LIGHTS > SPMM_MAX_LIGHTS + SPMM_ENV_SHADOWS
 #error NUM_DIR_LIGHTS is above SPMM_MAX_LIGHTS, maxLights of schemas/constants.json
 #endif
 
@@ -100,6 +109,11 @@ vec3 shade_texel(ivec3 texel, vec3 wo, mat3 toLocal, vec4 horizon[2]) {
 #if SPMM_SHADOWING
 		value *= horizon_visibility(horizon[0], horizon[1], wi, spmmHorizonSoftness);
 #endif
+#if SPMM_ENV_SHADOWS > 0 && NUM_DIR_LIGHTS > 0
+		if (i < SPMM_ENV_SHADOWS) {
+			value *= spmmLightShadow[spmmEnvShadowOffset + i];
+		}
+#endif
 		radiance += value * spmmEnvColors[i];
 	}
 #endif
@@ -122,7 +136,13 @@ vec3 shade_vertex(ivec3 texel, vec3 wo, mat3 toLocal, ivec3 ids, vec3 weights) {
 #endif
 #if SPMM_ENV_LIGHTS > 0
 	for (int i = 0; i < SPMM_ENV_LIGHTS; i++) {
-		radiance += spmm_light(f, toLocal * spmmEnvDirections[i]) * spmmEnvColors[i];
+		vec3 value = spmm_light(f, toLocal * spmmEnvDirections[i]) * spmmEnvColors[i];
+#if SPMM_ENV_SHADOWS > 0 && NUM_DIR_LIGHTS > 0
+		if (i < SPMM_ENV_SHADOWS) {
+			value *= spmmLightShadow[spmmEnvShadowOffset + i];
+		}
+#endif
+		radiance += value;
 	}
 #endif
 	return radiance;

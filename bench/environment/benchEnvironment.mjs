@@ -120,6 +120,8 @@ try {
 		const none = { envLights: 0, keyLight: false, keyShadow: false, contactShadow: false };
 		entry.frameMs.oneLight = await frame({ ...none, keyLight: true });
 		for (const n of LIGHT_COUNTS) entry.frameMs[`env${n}`] = await frame({ ...none, envLights: n });
+		for (const k of [1, 2, 4])
+			entry.frameMs[`env16shadows${k}`] = await frame({ ...none, envLights: 16, envShadows: k });
 		entry.frameMs.keyShadowMap = await frame({ ...none, keyLight: true, keyShadow: true });
 		entry.frameMs.contactShadow = await frame({ ...none, keyLight: true, contactShadow: true });
 		entry.frameMs.demoLighting = await frame({

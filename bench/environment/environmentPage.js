@@ -110,18 +110,20 @@ window.benchAccuracyPng = async ({ lights, sampling, samples }) => {
 
 /**
  * The median time (ms) of one frame of a lighting setup, rendered as the viewer does (jitter on,
- * the stochastic filter, every part shown): {environment lights or 0, key light, its shadow map,
- * contact shadow}. Each frame is one sample of an accumulation (renderSamples(1), timed by the
+ * the stochastic filter, every part shown): {environment lights or 0, how many of them have a
+ * shadow map, key light, its shadow map, contact shadow}. Each frame is one sample of an accumulation (renderSamples(1), timed by the
  * viewer, GPU work included).
  */
-window.benchFrame = async ({ envLights, keyLight, keyShadow, contactShadow, frames }) => {
+window.benchFrame = async ({ envLights, envShadows = 0, keyLight, keyShadow, contactShadow, frames }) => {
 	viewer.jitter = true;
 	viewer.setKnobs({ filter: "stochastic" });
 	for (const model of viewer.models.values())
 		model.root.traverse((o) => {
 			if (o.isMesh) o.visible = true;
 		});
-	await viewer.setEnvironment(envLights ? { lights: envLights, sampling: "median-cut" } : null);
+	await viewer.setEnvironment(
+		envLights ? { lights: envLights, sampling: "median-cut", shadows: envShadows } : null,
+	);
 	viewer.setLights(keyLight ? [{ direction: [0.5, 0.9, 0.7], intensity: 2, castShadow: keyShadow }] : []);
 	viewer.setShadow({ intensity: contactShadow ? 0.7 : 0 });
 	viewer.renderSamples(1); // compiles, and draws the shadow maps once

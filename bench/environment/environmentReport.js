@@ -58,6 +58,12 @@ export function environmentReport(doc) {
 			"| cost | frame time | vs one directional light |",
 			"|---|---|---|",
 			`| key light with its shadow map (2048², PCF) | ${ms(s.frameMs.keyShadowMap)} | ${ratio(s.frameMs.keyShadowMap, s.frameMs.oneLight)} |`,
+			...[1, 2, 4]
+				.filter((k) => s.frameMs[`env16shadows${k}`] !== undefined)
+				.map(
+					(k) =>
+						`| 16 median-cut lights, the strongest ${k} with a shadow map (1024²) | ${ms(s.frameMs[`env16shadows${k}`])} | ${ratio(s.frameMs[`env16shadows${k}`], s.frameMs.oneLight)} (16 lights without: ${ratio(s.frameMs.env16, s.frameMs.oneLight)}) |`,
+				),
 			`| key light and the contact shadow | ${ms(s.frameMs.contactShadow)} | ${ratio(s.frameMs.contactShadow, s.frameMs.oneLight)} |`,
 			`| the demo's lighting: 16 environment lights, key light with shadow map, contact shadow | ${ms(s.frameMs.demoLighting)} | ${ratio(s.frameMs.demoLighting, s.frameMs.oneLight)} |`,
 			"",

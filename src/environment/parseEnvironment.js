@@ -141,9 +141,9 @@ function checkRadiancePixels(view, start, width, height, where) {
 	const rle = width >= 8 && width <= 0x7fff && b[0] === 2 && b[1] === 2 && !(b[2] & 0x80);
 	if (!rle) {
 		if (b.length !== expected) {
-			const what = b.length < expected ? "truncated" : "has bytes after its texels";
+			const what = b.length < expected ? "truncated" : "bytes after the texels";
 			throw new Error(
-				`${where}: Radiance pixel data is ${b.length} bytes, ${width} × ${height} flat texels need ${expected} (${what})`,
+				`${where}: Radiance pixel data is ${b.length} bytes, not run-length encoded, and ${width} × ${height} uncompressed texels need ${expected} (${what})`,
 			);
 		}
 		return;
@@ -169,7 +169,9 @@ function checkRadiancePixels(view, start, width, height, where) {
 			const run = count > 128;
 			if (run) count -= 128;
 			if (count === 0 || filled + count > scanline) {
-				throw new Error(`${where}: Radiance scanline ${row} has a run of ${count} past its end (corrupt)`);
+				throw new Error(
+					`${where}: Radiance scanline ${row} has a bad run (length ${count} at byte ${start + pos - 1}; corrupt)`,
+				);
 			}
 			pos += run ? 1 : count;
 			if (pos > b.length) throw truncated();

@@ -1,5 +1,5 @@
 import { GLSL3, ShaderMaterial, UniformsLib, UniformsUtils, Vector2 } from "three";
-import { MAX_ENVIRONMENT_LIGHTS } from "./constants.js";
+import { MAX_ENVIRONMENT_LIGHTS, MAX_ENVIRONMENT_SHADOWS } from "./constants.js";
 import { directionDefines } from "./directionTexture.js";
 import { presetKnobs } from "./knobs.js";
 import { shaderSource } from "./shaderLibrary.js";
@@ -67,7 +67,10 @@ export class SPMMMaterial extends ShaderMaterial {
 		this.asset = asset;
 		this._knobs = {};
 		this._environmentLights = 0;
-		this.setEnvironmentLights(environment.count, environment.uniforms, { compile: false });
+		this.setEnvironmentLights(environment.count, environment.uniforms, {
+			compile: false,
+			shadows: environment.shadows ?? 0,
+		});
 		this.setQuality(quality, knobs);
 	}
 
@@ -75,18 +78,26 @@ export class SPMMMaterial extends ShaderMaterial {
 	 * The environment's directional lights (issue 15; src/viewer/EnvironmentLighting.js): `count`
 	 * of them (0 … MAX_ENVIRONMENT_LIGHTS; a new count recompiles), read from `uniforms`, the
 	 * {spmmEnvDirections, spmmEnvColors} objects the viewer shares with every material and updates
-	 * before each sample.
+	 * before each sample. `shadows`: how many of the first lights are multiplied by a shadow map's
+	 * visibility, that of three's directional light spmmEnvShadowOffset + i (the viewer's
+	 * shadow-only lights; 0 … MAX_ENVIRONMENT_SHADOWS).
 	 */
-	setEnvironmentLights(count, uniforms = {}, { compile = true } = {}) {
+	setEnvironmentLights(count, uniforms = {}, { compile = true, shadows = 0 } = {}) {
 		if (!Number.isInteger(count) || count < 0 || count > MAX_ENVIRONMENT_LIGHTS)
 			throw new Error(`SPMMMaterial: ${count} environment lights; 0 to ${MAX_ENVIRONMENT_LIGHTS}`);
+		if (!Number.isInteger(shadows) || shadows < 0 || shadows > Math.min(count, MAX_ENVIRONMENT_SHADOWS))
+			throw new Error(
+				`SPMMMaterial: ${shadows} environment shadows; 0 to ${Math.min(count, MAX_ENVIRONMENT_SHADOWS)}`,
+			);
+		const names = ["spmmEnvDirections", "spmmEnvColors", ...(shadows ? ["spmmEnvShadowOffset"] : [])];
 		if (count > 0) {
-			for (const name of ["spmmEnvDirections", "spmmEnvColors"]) {
+			for (const name of names) {
 				if (!uniforms[name]) throw new Error(`SPMMMaterial: environment lights without ${name}`);
 				this.uniforms[name] = uniforms[name];
 			}
 		}
 		this._environmentLights = count;
+		this._environmentShadows = shadows;
 		if (compile) this.setKnobs({});
 		return this;
 	}
@@ -135,6 +146,7 @@ export class SPMMMaterial extends ShaderMaterial {
 		const defines = {
 			...compiled.defines,
 			SPMM_ENV_LIGHTS: this._environmentLights,
+			SPMM_ENV_SHADOWS: this._environmentShadows,
 			...directionDefines([light, view]),
 		};
 		if (JSON.stringify(defines) !== JSON.stringify(this.defines)) {

@@ -27,6 +27,8 @@ export const MAX_LIGHTS = constants.maxLights;
  */
 export const DEFAULT_ENVIRONMENT_LIGHTS = constants.environment.defaultLights;
 export const MAX_ENVIRONMENT_LIGHTS = constants.environment.maxLights;
+/** The most of an environment's strongest lights that get a shadow map. */
+export const MAX_ENVIRONMENT_SHADOWS = constants.environment.maxShadows;
 /** Canvas width and height limits, in pixels. */
 export const CANVAS_MIN_SIZE = constants.canvas.minSize;
 export const CANVAS_MAX_SIZE = constants.canvas.maxSize;

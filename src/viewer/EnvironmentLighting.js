@@ -36,7 +36,12 @@ export class EnvironmentLighting {
 		this.sampling = "accumulate";
 		this.lights = []; // the median cut's, in the map's frame
 		this.sampler = null;
-		this.uniforms = { spmmEnvDirections: { value: [] }, spmmEnvColors: { value: [] } };
+		this.uniforms = {
+			spmmEnvDirections: { value: [] },
+			spmmEnvColors: { value: [] },
+			// three's index of the first shadow-only light (the key lights that cast shadows come first).
+			spmmEnvShadowOffset: { value: 0 },
+		};
 		this.timings = {}; // milliseconds of the last preprocessing: medianCutMs, samplerMs, pmremMs
 		this.sample = -1; // the sample index the uniforms hold
 		/**

@@ -41,6 +41,7 @@ const DEFAULT_BACKGROUND = "#20242a";
 /** Shadow maps of the directional lights that cast shadows (issue 15): texels a side, PCF radius. */
 const SHADOW_MAP_SIZE = 2048;
 const SHADOW_RADIUS = 3; // texels of three's PCF disk: filtered edges
+const ENVIRONMENT_SHADOW_MAP_SIZE = 1024; // the environment's shadow maps: softer light, fewer texels
 /**
  * The lighting of a scene without these fields (docs/scene.md, version 2; version 1 scenes had
  * none of it): no environment, a colour background, no contact shadow, neutral tone mapping at
@@ -135,7 +136,8 @@ export class Viewer extends EventTarget {
 		this.contactShadowDirty = true;
 		this.camera = new PerspectiveCamera(30, width / height, 0.01, 100);
 		this.lightGroup = new Group();
-		this.scene.add(this.lightGroup);
+		this.environmentShadowGroup = new Group(); // after the key lights: three keeps their order
+		this.scene.add(this.lightGroup, this.environmentShadowGroup);
 		this.controls = new OrbitControls(this.camera, canvas);
 		canvas.tabIndex = 0; // focusable, so that the keyboard reaches the controls
 		this.controls.listenToKeyEvents(canvas); // arrow keys pan when the canvas has focus
@@ -630,7 +632,6 @@ export class Viewer extends EventTarget {
 				throw new Error(`setLights: ${error.message}`);
 			}
 		});
-		this.lightGroup.clear();
 		for (const light of this.lightGroup.children) light.shadow?.dispose();
 		this.lightGroup.clear();
 		this.lights = lights.map((l) => ({
@@ -642,6 +643,7 @@ export class Viewer extends EventTarget {
 		for (const l of this.lights) {
 			const light = new DirectionalLight(new Color(...l.color), l.intensity);
 			light.position.copy(new Vector3(...l.direction).normalize());
+			light.userData.direction = light.position.clone();
 			if (l.castShadow) {
 				light.castShadow = true;
 				light.shadow.mapSize.set(SHADOW_MAP_SIZE, SHADOW_MAP_SIZE);
@@ -649,8 +651,33 @@ export class Viewer extends EventTarget {
 			}
 			this.lightGroup.add(light, light.target);
 		}
+		// three puts the lights that cast shadows first, the key lights' before the environment's.
+		this.environment.uniforms.spmmEnvShadowOffset.value = this.lights.filter((l) => l.castShadow).length;
 		this.#fitShadowCameras();
 		this.requestRender();
+	}
+
+	/**
+	 * The environment's shadows (issue 15; docs/shadows.md): one shadow-only light (intensity 0,
+	 * a shadow map) in the direction of each of the `shadows` strongest median-cut lights, whose
+	 * visibility the SPMMs' environment loop multiplies that light (and the importance-sampled
+	 * lights of its region) by.
+	 */
+	#environmentShadowLights() {
+		for (const light of this.environmentShadowGroup.children) light.shadow?.dispose();
+		this.environmentShadowGroup.clear();
+		const { shadows } = this.#environmentLights();
+		const lights = shadows ? this.environment.lightsFor(0).slice(0, shadows) : [];
+		for (const l of lights) {
+			const light = new DirectionalLight(0x000000, 0);
+			light.userData.direction = l.direction.clone();
+			light.position.copy(l.direction);
+			light.castShadow = true;
+			light.shadow.mapSize.set(ENVIRONMENT_SHADOW_MAP_SIZE, ENVIRONMENT_SHADOW_MAP_SIZE);
+			light.shadow.radius = SHADOW_RADIUS;
+			this.environmentShadowGroup.add(light, light.target);
+		}
+		this.#fitShadowCameras();
 	}
 
 	/**
@@ -662,9 +689,9 @@ export class Viewer extends EventTarget {
 		for (const model of this.models.values()) box.expandByObject(model.root);
 		const sphere = box.isEmpty() ? new Sphere(new Vector3(), 1) : box.getBoundingSphere(new Sphere());
 		const r = Math.max(sphere.radius, 1e-3);
-		for (const light of this.lightGroup.children) {
+		for (const light of [...this.lightGroup.children, ...this.environmentShadowGroup.children]) {
 			if (!light.isDirectionalLight || !light.castShadow) continue;
-			const direction = light.position.clone().normalize();
+			const direction = light.userData.direction.clone().normalize();
 			light.target.position.copy(sphere.center);
 			light.position.copy(sphere.center).addScaledVector(direction, 2 * r);
 			const camera = light.shadow.camera;
@@ -752,10 +779,15 @@ export class Viewer extends EventTarget {
 		this.#environmentChanged();
 	}
 
-	/** {count, uniforms} of the environment's lights every SPMMMaterial loops over (0: none). */
+	/**
+	 * {count, shadows, uniforms} of the environment's lights every SPMMMaterial loops over (0:
+	 * none) and of those of them with a shadow map.
+	 */
 	#environmentLights() {
-		const on = this.environmentSettings && this.environment.map;
-		return { count: on ? this.environment.count : 0, uniforms: this.environment.uniforms };
+		const on = Boolean(this.environmentSettings && this.environment.map);
+		const count = on ? this.environment.count : 0;
+		const shadows = Math.min(count, on ? (this.environmentSettings.shadows ?? 0) : 0);
+		return { count, shadows, uniforms: this.environment.uniforms };
 	}
 
 	/** After the environment changes: the scene's PMREM and background, and every SPMM's lights. */
@@ -767,14 +799,15 @@ export class Viewer extends EventTarget {
 		this.scene.environmentRotation.copy(environment.euler);
 		this.scene.backgroundRotation.copy(environment.euler);
 		this.scene.backgroundIntensity = environment.intensity;
-		const { count, uniforms } = this.#environmentLights();
+		const lights = this.#environmentLights();
 		for (const material of this.materials.values()) {
 			for (const instance of material.instances.values()) {
-				if (instance.environmentLights !== count) instance.setEnvironmentLights(count, uniforms);
-				const twin = this.fastTwins.get(instance);
-				if (twin && twin.environmentLights !== count) twin.setEnvironmentLights(count, uniforms);
+				for (const m of [instance, this.fastTwins.get(instance)]) {
+					if (m) m.setEnvironmentLights(lights.count, lights.uniforms, { shadows: lights.shadows });
+				}
 			}
 		}
+		this.#environmentShadowLights();
 		this.#applyBackground();
 		this.requestRender();
 	}

@@ -213,6 +213,37 @@ describe("embed.html and its postMessage protocol", () => {
 		expect(bad).toMatchObject({ ok: false, error: { code: "bad-args" } });
 	});
 
+	it("sets the lighting of issue 15: environment, background, exposure, tone mapping, contact shadow", async () => {
+		const lighting = {
+			environment: { intensity: 1.5, rotationDeg: 45, lights: 8, sampling: "median-cut" },
+			background: "transparent",
+			exposure: 1.25,
+			toneMapping: "agx",
+			shadow: { intensity: 0.6, softness: 0.5 },
+		};
+		const reply = await send(page, "setLighting", lighting);
+		expect(reply).toMatchObject({ ok: true, result: lighting });
+		expect((await send(page, "getStats")).result.environment).toMatchObject({ lights: 8, width: 1024 });
+		expect((await send(page, "getScene")).result).toMatchObject(lighting);
+		const bad = await send(page, "setLighting", {
+			environment: { url: "/tests/e2e/fixtures/environments/nan.exr" },
+		});
+		expect(bad).toMatchObject({
+			ok: false,
+			error: { code: "failed", message: expect.stringMatching(/nan\.exr: .*NaN/) },
+		});
+		expect((await send(page, "getStats")).result.environment).toMatchObject({ width: 1024, height: 512 });
+		const off = await send(page, "setLighting", {
+			environment: null,
+			background: "#20242a",
+			toneMapping: "neutral",
+			exposure: 1,
+			shadow: { intensity: 0, softness: 1 },
+		});
+		expect(off.result).toMatchObject({ environment: null, background: "#20242a" });
+		expect((await send(page, "setLighting", { exposure: 0 })).error.code).toBe("bad-args");
+	});
+
 	it("takes a screenshot: PNG bytes of the asked size in an ArrayBuffer, not one colour", async () => {
 		const reply = await send(page, "screenshot", { width: 128, height: 96 });
 		expect(reply.ok).toBe(true);

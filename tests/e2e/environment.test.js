@@ -234,6 +234,44 @@ describe("under real light (issue 15)", () => {
 		expect(problemsOf(page)).toEqual([]);
 	});
 
+	it("shadows the SPMMs with the environment's strongest lights' shadow maps", async () => {
+		const result = await page.evaluate(async () => {
+			const viewer = window.spmmViewer;
+			const lights = viewer.getScene().lights;
+			viewer.jitter = false;
+			viewer.setLights([]);
+			viewer.setShadow({ intensity: 0 });
+			viewer.setCamera({ position: [0.26, 0.17, 0.3], target: [0, 0.04, 0], fovDeg: 30 });
+			const picture = async (shadows) => {
+				await viewer.setEnvironment({ shadows });
+				viewer.renderSamples(1);
+				return viewer.readMean().data;
+			};
+			const open = await picture(0);
+			const shadowed = await picture(2);
+			const shadowLights = viewer.environmentShadowGroup.children.filter((l) => l.castShadow).length;
+			let darker = 0;
+			let brighter = 0;
+			for (let i = 0; i < open.length; i += 4) {
+				if (shadowed[i + 1] < open[i + 1] - 1e-3) darker++;
+				if (shadowed[i + 1] > open[i + 1] + 1e-5) brighter++;
+			}
+			await viewer.setEnvironment({});
+			viewer.setLights(lights);
+			viewer.jitter = true;
+			return {
+				darker: darker / (open.length / 4),
+				brighter,
+				shadowLights,
+				saved: viewer.getScene().environment,
+			};
+		});
+		expect(result.shadowLights).toBe(2);
+		expect(result.darker).toBeGreaterThan(0.002);
+		expect(result.brighter).toBe(0);
+		expect(problemsOf(page)).toEqual([]);
+	});
+
 	it("loads a version 1 scene without an environment, and saves version 2", async () => {
 		const result = await page.evaluate(async () => {
 			const viewer = window.spmmViewer;

@@ -212,6 +212,45 @@ describe("npm run render", () => {
 		expect(readdirSync(own)).not.toContain("out.png");
 	});
 
+	it("renders under an environment file over a transparent background, and exits 4 for a bad one", async () => {
+		mkdirSync(join(folder, "env"), { recursive: true });
+		for (const file of ["spot.hdr", "nan.exr"])
+			cpSync(join("tests/e2e/fixtures/environments", file), join(folder, "env", file));
+		const out = join(folder, "lit.png");
+		const lit = await render([
+			sphereScene,
+			out,
+			...SIZE,
+			...sphereRoot(),
+			...["--environment", "../env/spot.hdr", "--background", "transparent", "--exposure", "1.5"],
+		]);
+		expect(lit.code, lit.stderr).toBe(0);
+		const image = PNG.sync.read(readFileSync(out));
+		expect(image.data[3]).toBe(0); // a corner: the page would show through
+		expect(image.data[4 * (48 * 128 + 64) + 3]).toBe(255); // the sphere
+		const bad = await render([
+			sphereScene,
+			join(folder, "bad.png"),
+			...SIZE,
+			...sphereRoot(),
+			"--environment",
+			"../env/nan.exr",
+		]);
+		expect(bad.code, bad.stderr).toBe(4);
+		expect(bad.stderr).toMatch(/nan\.exr: .*NaN/);
+		expect(readdirSync(folder)).not.toContain("bad.png");
+		const outside = await render([
+			sphereScene,
+			join(folder, "x.png"),
+			...SIZE,
+			...sphereRoot(),
+			"--environment",
+			"../../x.hdr",
+		]);
+		expect(outside.code).toBe(3);
+		expect(outside.stderr).toContain("field environment/url");
+	});
+
 	it("exits 2 on bad arguments, 0 on --help", async () => {
 		for (const args of [
 			[],

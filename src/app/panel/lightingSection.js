@@ -8,7 +8,7 @@ const BACKGROUNDS = ["colour", "environment", "transparent"];
 
 /**
  * Under real light (issue 15; docs/environment.md): the environment (the studio one, none, or an
- * .hdr / .exr file), its intensity, rotation, light count and sampling; the background; exposure
+ * .hdr / .exr file), its intensity, rotation, light count, shadow maps and sampling; the background; exposure
  * and tone mapping; the contact shadow.
  */
 export function lightingSection(viewer, { guard }) {
@@ -58,6 +58,12 @@ export function lightingSection(viewer, { guard }) {
 					"lights",
 					select(LIGHT_COUNTS, String(env?.lights ?? DEFAULT_ENVIRONMENT_LIGHTS), (v) =>
 						setEnvironment({ lights: Number(v) }),
+					),
+				),
+				row(
+					"shadows",
+					select(["0", "1", "2", "4"], String(env?.shadows ?? 0), (v) =>
+						setEnvironment({ shadows: Number(v) }),
 					),
 				),
 				row(
