@@ -1,5 +1,5 @@
 """The studio environment (issue 15): its shape and look, its files through OpenImageIO, the
-`spmm environment studio` command, and that it rebuilds public/environments/studio.hdr byte for
+`spmm environment studio` command, and that it rebuilds src/environment/studio.hdr byte for
 byte."""
 
 import os
@@ -20,7 +20,7 @@ from spmm.errors import SPMMError
 from spmm.io.environment_io import read_environment, write_environment
 
 REPO = Path(__file__).resolve().parents[2]
-COMMITTED = REPO / "public" / "environments" / "studio.hdr"
+COMMITTED = REPO / "src" / "environment" / "studio.hdr"
 
 
 @pytest.fixture(scope="module")

@@ -72,7 +72,7 @@ write_environment(out / "wide.exr", np.ones((16, 48, 3), np.float32))
 studio_environment(1024).tofile(out / "studio.f32")
 `;
 
-const STUDIO = "public/environments/studio.hdr";
+const STUDIO = "src/environment/studio.hdr";
 let dir;
 let pattern; // Float32Array 32 × 64 × 3, rows from the top, as OpenImageIO wrote it
 

@@ -9,11 +9,11 @@ import signal
 import sys
 
 from spmm import __version__
-from spmm.commands import demo, eval_probes, fit, info, pack, report, synth
+from spmm.commands import demo, environment, eval_probes, fit, info, pack, report, synth
 from spmm.errors import Interrupted, SPMMError
 from spmm.interrupts import received, signals_as_exceptions
 
-COMMANDS = (synth, info, fit, report, pack, eval_probes, demo)
+COMMANDS = (synth, info, fit, report, pack, eval_probes, demo, environment)
 
 
 def build_parser():
