@@ -63,7 +63,7 @@ describe("under real light (issue 15)", () => {
 			stats: window.spmmViewer.getStats(),
 		}));
 		expect(scene.version).toBe(2);
-		expect(scene.background).toBe("environment");
+		expect(scene.background).toBe("#eef0f3");
 		expect(scene.environment).toMatchObject({ lights: 16, sampling: "accumulate" });
 		expect(scene.lights.filter((l) => l.castShadow)).toHaveLength(1);
 		expect(scene.shadow.intensity).toBeGreaterThan(0);
@@ -198,7 +198,7 @@ describe("under real light (issue 15)", () => {
 		expect(data[3]).toBe(0); // a corner: nothing there
 		const centre = 4 * (75 * width + 100);
 		expect(data[centre + 3]).toBe(255); // the shoe
-		await page.evaluate(() => window.spmmViewer.setBackground("environment"));
+		await page.evaluate(() => window.spmmViewer.setBackground("#eef0f3"));
 	});
 
 	it("shadows the SPMMs with the key light's shadow map", async () => {
