@@ -44,6 +44,8 @@ layer "filtering benchmark, quick (npm run bench:filtering -- --quick)" - \
 	node bench/filtering/benchFiltering.mjs --quick --out test-results/bench-filtering-quick
 layer "between-directions benchmark, quick (npm run bench:between -- --quick)" - \
 	.venv/bin/python bench/between/between_bench.py --quick --out test-results/bench-between-quick
+layer "environment benchmark, quick (npm run bench:environment -- --quick)" - \
+	node bench/environment/benchEnvironment.mjs --quick --out test-results/bench-environment-quick
 
 echo
 [ ${#failed[@]} -eq 0 ] || printf 'failed layers: %s\n' "${failed[*]}"

@@ -10,6 +10,12 @@ import { confinePath, decodeFully } from "./confinePath.js";
 
 /** Resource types of the page's own code (puppeteer's names); a scene's files are never these. */
 const CODE = new Set(["document", "script", "stylesheet", "font"]);
+/**
+ * The viewer's own data files, fetched by its code rather than named by a scene: the studio
+ * environment (issue 15; src/viewer/loadEnvironment.js), from the sources or, content-hashed,
+ * from the build's assets/.
+ */
+const VIEWER_ASSETS = [/^\/src\/environment\/studio\.hdr$/, /^\/assets\/studio-[A-Za-z0-9_-]+\.hdr$/];
 
 /**
  * @param {{url: string, resourceType: string}} request - as Chromium is about to send it
@@ -32,6 +38,7 @@ export function requestVerdict({ url, resourceType }, { origin, prefix, root }) 
 		return target.refused ? { refused: `${rest} ${target.refused}` } : { allow: true };
 	}
 	if (CODE.has(resourceType)) return { allow: true };
+	if (VIEWER_ASSETS.some((pattern) => pattern.test(parsed.pathname))) return { allow: true };
 	// One level above the prefix is the root's parent; above that the browser stops at "/", and
 	// how far the URL climbed is lost.
 	const parent = `${posix.dirname(prefix)}/`;

@@ -70,6 +70,19 @@ export class EnvironmentLighting {
 		return this;
 	}
 
+	/**
+	 * Renders the PMREM again from the map's texture: after a lost WebGL context is restored, its
+	 * render target is there again but empty (three re-uploads the DataTexture by itself).
+	 */
+	restorePmrem() {
+		if (!this.texture) return;
+		const generator = new PMREMGenerator(this.renderer);
+		const pmrem = generator.fromEquirectangular(this.texture);
+		generator.dispose();
+		this.pmrem?.dispose();
+		this.pmrem = pmrem;
+	}
+
 	/** The number of lights (1 … MAX_ENVIRONMENT_LIGHTS): a new median cut. */
 	setCount(count) {
 		if (!Number.isInteger(count) || count < 1 || count > MAX_ENVIRONMENT_LIGHTS)

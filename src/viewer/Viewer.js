@@ -186,9 +186,11 @@ export class Viewer extends EventTarget {
 			// keep (DataTexture arrays, geometry buffers) on the next render.
 			this.contextLost = false;
 			this.restart = true;
-			// The shadow maps' and the contact shadow's contents went with the context.
+			// The shadow maps', the contact shadow's and the PMREM's contents went with the context.
 			this.shadowsDirty = true;
 			this.contactShadowDirty = true;
+			this.environment.restorePmrem();
+			this.#environmentChanged();
 			this.render();
 			this.dispatchEvent(new Event("contextrestored"));
 		});
@@ -1082,7 +1084,8 @@ export class Viewer extends EventTarget {
 			this.renderer.shadowMap.needsUpdate = true; // the next render draws them, once
 			this.shadowsDirty = false;
 		}
-		if (this.contactShadowDirty) {
+		// A contact shadow of intensity 0 is not drawn: its update waits until it is shown.
+		if (this.contactShadowDirty && this.contactShadow.intensity > 0) {
 			const roots = [...this.models.values()].map((m) => m.root);
 			this.contactShadow.update(this.renderer, this.scene, roots);
 			this.contactShadowDirty = false;

@@ -99,7 +99,13 @@ describe("accumulation, the frame governor and the pixel ratio", () => {
 	it("converges to the mean renderSamples(N) gives at once, float for float, unlike one sample", async () => {
 		const result = await page.evaluate(async (n) => {
 			const viewer = window.spmmViewer;
+			// The demo's contact shadow has fractional alpha of its own (issue 15): off here, where
+			// the coverage tells jittered edges.
+			const shadow = viewer.getScene().shadow;
+			viewer.setShadow({ intensity: 0 });
 			viewer.requestRender();
+			// The restart renders on the next animation frame: wait for it before asking for "converged".
+			await new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve)));
 			await new Promise((resolve) => {
 				const check = () => (viewer.getStats().mode === "converged" ? resolve() : setTimeout(check, 20));
 				check();
@@ -115,6 +121,7 @@ describe("accumulation, the frame governor and the pixel ratio", () => {
 			// Jitter antialiases: the coverage (alpha) of edge pixels is fractional only with samples.
 			for (let i = 3; i < direct.data.length; i += 4) if (direct.data[i] > 0 && direct.data[i] < 1) edges++;
 			const oneEdges = one.data.filter((v, i) => i % 4 === 3 && v > 0 && v < 1).length;
+			viewer.setShadow(shadow);
 			return {
 				counts: [framed.count, direct.count],
 				size: [direct.width, direct.height],

@@ -19,6 +19,7 @@ const COMMANDS = [
 	"assignMaterial",
 	"setCamera",
 	"setLights",
+	"setLighting",
 	"setQuality",
 	"setKnobs",
 	"setSamples",
@@ -187,7 +188,7 @@ describe("embed.html and its postMessage protocol", () => {
 		const scene = (await send(page, "getScene")).result;
 		expect(scene).toMatchObject({
 			format: "spmm-scene",
-			version: 1,
+			version: 2,
 			camera,
 			lights,
 			quality: "balanced",

@@ -176,7 +176,8 @@ describe("the viewer under bad data", () => {
 		});
 		expect(thrown).toContain("setLights: field lights/0/direction");
 		const scene = await page.evaluate(() => window.spmmViewer.getScene());
-		expect(JSON.stringify(scene)).not.toContain("null");
+		// No number became null (environment null is the scene's own: none).
+		expect(JSON.stringify({ ...scene, environment: undefined })).not.toContain("null");
 		await page.close();
 	});
 

@@ -360,6 +360,11 @@ describe("requestVerdict", () => {
 		expect(verdict(`${origin}${prefix}/nothing.bin`)).toEqual({ allow: true }); // the server says 404
 		expect(verdict("data:application/octet-stream;base64,AA==")).toEqual({ allow: true });
 		expect(verdict("blob:http://127.0.0.1:4321/0-1", "image")).toEqual({ allow: true });
+		// The viewer's studio environment (issue 15), from the sources or the build, and nothing beside it.
+		expect(verdict(`${origin}/src/environment/studio.hdr`)).toEqual({ allow: true });
+		expect(verdict(`${origin}/assets/studio-Bx3_k9aQ.hdr`)).toEqual({ allow: true });
+		expect(verdict(`${origin}/src/environment/other.hdr`).refused).toContain("is outside the root");
+		expect(verdict(`${origin}/assets/studio-x/../../package.json`).refused).toContain("is outside the root");
 	});
 
 	it.each([
