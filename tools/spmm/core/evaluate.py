@@ -251,7 +251,9 @@ def shade_texel(data, texel, wo, lights, horizon=None, knobs=Knobs()):
     (…, 3), material frame, under every light of `lights`, a sequence of (unit direction wi (…, 3)
     in the material frame, RGB colour (3,)): the sum of spmm_light · colour over the lights, with
     the light-independent work done once (the shader's shade_texel, whose lights are three's
-    directional lights turned into the material frame by toLocal). horizon: None, or the (…, 8)
+    directional lights turned into the material frame by toLocal, each times its shadow map's
+    visibility, then the environment's lights of issue 15: give those as more (wi, colour)
+    pairs, a shadowed one with its colour times the visibility). horizon: None, or the (…, 8)
     horizon angles of the pixel's surface point, and then each light's value is multiplied by its
     horizon_visibility at the material's softness (SPMM_SHADOWING; issue 14). The filter
     `bilinear` blends four of these with bilinear_texels' weights (spmm.core.texel_select)."""
