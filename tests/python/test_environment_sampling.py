@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from environment_maps import random_map, sky_with_discs, texel_directions
 from scipy.stats import chi2
 
 from spmm.core.environment_sampling import (
@@ -29,36 +30,9 @@ from spmm.errors import SPMMError
 SAMPLES = 4096
 
 
-def texel_directions(width, height):
-    theta = np.pi * (np.arange(height) + 0.5) / height
-    phi = 2 * np.pi * (np.arange(width) + 0.5) / width - np.pi
-    t, p = np.meshgrid(theta, phi, indexing="ij")
-    return np.stack([np.cos(p) * np.sin(t), np.cos(t), np.sin(p) * np.sin(t)], -1)
-
-
-def sky_with_discs(width=64, height=32):
-    """A sky gradient over a dim ground, a small bright sun and a larger lamp: (H, W, 4) float32."""
-    d = texel_directions(width, height)
-    up = np.maximum(d[..., 1], 0)
-    img = np.zeros((height, width, 4), np.float32)
-    img[..., 0] = np.where(d[..., 1] > 0, 0.3 + 0.4 * up, 0.08)
-    img[..., 1] = np.where(d[..., 1] > 0, 0.5 + 0.6 * up, 0.06)
-    img[..., 2] = np.where(d[..., 1] > 0, 0.9 + 1.1 * up, 0.04)
-    sun = np.array([0.5, 0.7, 0.3]) / np.linalg.norm([0.5, 0.7, 0.3])
-    lamp = np.array([-0.6, -0.3, -0.7]) / np.linalg.norm([-0.6, -0.3, -0.7])
-    img[(d @ sun) > np.cos(0.12)] = [300, 280, 240, 1]
-    img[(d @ lamp) > np.cos(0.3)] = [40, 25, 10, 1]
-    return img
-
-
-def random_map(width, height, seed):
-    rng = np.random.default_rng(seed)
-    return rng.exponential(1.0, (height, width, 3)) ** 2
-
-
 @pytest.fixture(scope="module")
 def sky():
-    data = sky_with_discs()
+    data = sky_with_discs(64, 32, sun=(0.12, 300), lamp=(0.3, 40))
     lights = median_cut(data, 16)
     return data, lights, environment_sampler(data, lights)
 
@@ -221,7 +195,7 @@ def test_samples_are_unit_directions_in_their_regions(sky):
 
 
 def test_texel_frequencies_match_the_cdf():
-    data = random_map(16, 8, 2)
+    data = random_map(16, 8, 2, power=2)
     lights = median_cut(data, 4)
     sampler = environment_sampler(data, lights)
     samples = 40000

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from environment_maps import random_map, sky_with_discs
 
 from spmm.core.median_cut import (
     MAX_LIGHTS,
@@ -20,33 +21,6 @@ from spmm.core.median_cut import (
 from spmm.errors import SPMMError
 
 COUNTS = (1, 2, 3, 7, 16, 32, 64)
-
-
-def texel_directions(width, height):
-    theta = np.pi * (np.arange(height) + 0.5) / height
-    phi = 2 * np.pi * (np.arange(width) + 0.5) / width - np.pi
-    t, p = np.meshgrid(theta, phi, indexing="ij")
-    return np.stack([np.cos(p) * np.sin(t), np.cos(t), np.sin(p) * np.sin(t)], -1)
-
-
-def sky_with_discs(width=128, height=64):
-    """A sky gradient over a dim ground, a small bright sun and a larger lamp: (H, W, 4) float32."""
-    d = texel_directions(width, height)
-    up = np.maximum(d[..., 1], 0)
-    img = np.zeros((height, width, 4), np.float32)
-    img[..., 0] = np.where(d[..., 1] > 0, 0.3 + 0.4 * up, 0.08)
-    img[..., 1] = np.where(d[..., 1] > 0, 0.5 + 0.6 * up, 0.06)
-    img[..., 2] = np.where(d[..., 1] > 0, 0.9 + 1.1 * up, 0.04)
-    sun = np.array([0.5, 0.7, 0.3]) / np.linalg.norm([0.5, 0.7, 0.3])
-    lamp = np.array([-0.6, -0.3, -0.7]) / np.linalg.norm([-0.6, -0.3, -0.7])
-    img[(d @ sun) > np.cos(0.06)] = [1000, 950, 800, 1]
-    img[(d @ lamp) > np.cos(0.2)] = [40, 25, 10, 1]
-    return img
-
-
-def random_map(width, height, seed):
-    rng = np.random.default_rng(seed)
-    return rng.exponential(1.0, (height, width, 3)) ** 3
 
 
 MAPS = {
