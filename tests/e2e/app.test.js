@@ -118,6 +118,39 @@ describe("the viewer app", () => {
 		await page.evaluate((n) => window.spmmViewer.setLights(window.spmmViewer.lights.slice(0, n)), before);
 	});
 
+	it("sets the tone mapping, the environment's lights and the contact shadow from the panel", async () => {
+		const result = await page.evaluate(async () => {
+			const rows = [...document.querySelectorAll("#panel .panel-row")];
+			const control = (group, label) =>
+				rows
+					.filter((r) => r.closest("fieldset")?.querySelector("legend").textContent === group)
+					.find((r) => r.firstChild.textContent === label)
+					.querySelector("select, input");
+			const change = (node, value, event = "change") => {
+				node.value = value;
+				node.dispatchEvent(new Event(event));
+			};
+			const viewer = window.spmmViewer;
+			change(control("picture", "tone mapping"), "agx");
+			change(control("environment", "lights"), "8");
+			change(control("contact shadow", "intensity"), "0.3", "input");
+			await new Promise((resolve) => setTimeout(resolve, 200)); // the environment's is async
+			const seen = {
+				toneMapping: viewer.toneMapping,
+				lights: viewer.getStats().environment.lights,
+				shadow: viewer.getScene().shadow.intensity,
+			};
+			change(control("picture", "tone mapping"), "neutral");
+			change(control("environment", "lights"), "16");
+			change(control("contact shadow", "intensity"), "0.7", "input");
+			await new Promise((resolve) => setTimeout(resolve, 200));
+			return seen;
+		});
+		expect(result).toEqual({ toneMapping: "agx", lights: 8, shadow: 0.3 });
+		expect(compareImages(await shot(page), first).ok).toBe(true);
+		expect(page.problems).toEqual([]);
+	});
+
 	it("saves its state as a scene that loads back to the same picture", async () => {
 		const again = await page.evaluate(async () => {
 			const viewer = window.spmmViewer;
