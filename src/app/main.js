@@ -55,42 +55,53 @@ canvas.style.height = fixed.height ? `${fixed.height}px` : "100vh";
 const samples = integerParam("samples", 1, MAX_SAMPLES);
 
 const box = canvas.getBoundingClientRect();
-const viewer = new Viewer(canvas, {
-	width: Math.max(1, Math.round(box.width)),
-	height: Math.max(1, Math.round(box.height)),
-	pixelRatio: window.devicePixelRatio || 1,
-});
-window.spmmViewer = viewer;
-// The canvas's CSS box and the device pixel ratio, followed; a scene's canvas size gives way to them.
-followCanvas(viewer, canvas);
-viewer.addEventListener("progress", ({ detail }) => {
-	const share = detail.total ? Math.min(1, detail.loaded / detail.total) : 0;
-	setState("loading", `Loading… ${Math.round(100 * share)}%`);
-	progressBar.value = share;
-});
-// Every failed scene load (this page's, or the panel's) ends in the error state: a failed load
-// cancels its downloads still in flight, so no progress event follows its error event.
-viewer.addEventListener("error", ({ detail }) => {
-	setState("error", "The scene could not be loaded.");
-	showError(detail.message);
-});
-viewer.addEventListener("loaded", () => {
-	viewer.addEventListener("render", () => setState("ready", viewer.name ?? "ready"), { once: true });
-});
-viewer.addEventListener("contextlost", () => setState("loading", "Graphics context lost; restoring…"));
-viewer.addEventListener("contextrestored", () => setState("ready", "Graphics context restored"));
-
-setState("loading", "Loading…");
-const url = sceneUrl();
-fetchJSON(url, { maxBytes: MAX_SCENE_BYTES })
-	.then((scene) => viewer.loadScene(scene, { baseUrl: url.href, where: urlName(url) }))
-	.then(() => {
-		if (samples) viewer.setSamples(samples); // before the first frame: loadScene's is the next one
-		if (params.get("panel") !== "0") controlPanel(viewer, { onError: showError });
-		viewer.requestRender();
-	})
-	.catch((error) => {
-		setState("error", "The scene could not be loaded.");
-		showError(error.message);
-		console.error(error);
+let viewer;
+try {
+	viewer = new Viewer(canvas, {
+		width: Math.max(1, Math.round(box.width)),
+		height: Math.max(1, Math.round(box.height)),
+		pixelRatio: window.devicePixelRatio || 1,
 	});
+} catch (error) {
+	// Without WebGL2 (error.code "no-webgl") the page says so, and loads nothing (issue 16).
+	setState("error", "The 3D viewer cannot start in this browser.");
+	showError(error.message);
+}
+if (viewer) start(viewer);
+
+function start(viewer) {
+	window.spmmViewer = viewer;
+	// The canvas's CSS box and the device pixel ratio, followed; a scene's canvas size gives way to them.
+	followCanvas(viewer, canvas);
+	viewer.addEventListener("progress", ({ detail }) => {
+		const share = detail.total ? Math.min(1, detail.loaded / detail.total) : 0;
+		setState("loading", `Loading… ${Math.round(100 * share)}%`);
+		progressBar.value = share;
+	});
+	// Every failed scene load (this page's, or the panel's) ends in the error state: a failed load
+	// cancels its downloads still in flight, so no progress event follows its error event.
+	viewer.addEventListener("error", ({ detail }) => {
+		setState("error", "The scene could not be loaded.");
+		showError(detail.message);
+	});
+	viewer.addEventListener("loaded", () => {
+		viewer.addEventListener("render", () => setState("ready", viewer.name ?? "ready"), { once: true });
+	});
+	viewer.addEventListener("contextlost", () => setState("loading", "Graphics context lost; restoring…"));
+	viewer.addEventListener("contextrestored", () => setState("ready", "Graphics context restored"));
+
+	setState("loading", "Loading…");
+	const url = sceneUrl();
+	fetchJSON(url, { maxBytes: MAX_SCENE_BYTES })
+		.then((scene) => viewer.loadScene(scene, { baseUrl: url.href, where: urlName(url) }))
+		.then(() => {
+			if (samples) viewer.setSamples(samples); // before the first frame: loadScene's is the next one
+			if (params.get("panel") !== "0") controlPanel(viewer, { onError: showError });
+			viewer.requestRender();
+		})
+		.catch((error) => {
+			setState("error", "The scene could not be loaded.");
+			showError(error.message);
+			console.error(error);
+		});
+}

@@ -27,48 +27,6 @@ if (rejected.length) console.warn(`embed.html: origins not allowed: ${rejected.j
 // The canvas fills the frame (embed.css); the viewer follows its box and the device pixel ratio,
 // and the frame's size wins over a scene's canvas size.
 const box = canvas.getBoundingClientRect();
-const viewer = new Viewer(canvas, {
-	width: Math.max(1, Math.round(box.width)),
-	height: Math.max(1, Math.round(box.height)),
-	pixelRatio: window.devicePixelRatio || 1,
-});
-followCanvas(viewer, canvas);
-
-// --- wheel and touch only after focus -------------------------------------------------------------
-
-let hintTimer;
-function setFocused(focused) {
-	viewer.controls.enableZoom = focused;
-	document.body.toggleAttribute("data-focused", focused);
-	if (focused) hint.hidden = true;
-}
-setFocused(document.hasFocus());
-window.addEventListener("focus", () => setFocused(true));
-window.addEventListener("blur", () => setFocused(false));
-canvas.addEventListener("pointerdown", () => {
-	canvas.focus({ preventScroll: true });
-	setFocused(true);
-});
-canvas.addEventListener(
-	"wheel",
-	() => {
-		if (viewer.controls.enableZoom) return;
-		hint.textContent = "Click the view to zoom with the wheel";
-		hint.hidden = false;
-		clearTimeout(hintTimer);
-		hintTimer = setTimeout(() => {
-			hint.hidden = true;
-		}, 1500);
-	},
-	{ passive: true },
-);
-
-// --- the protocol -------------------------------------------------------------------------------
-
-const api = createViewerApi(viewer);
-window.spmm = api;
-window.spmmViewer = viewer;
-
 const framed = window.parent !== window;
 /** Posts to the parent once per allowed origin: the browser delivers only the copy whose origin matches. */
 function toParent(message) {
@@ -76,28 +34,83 @@ function toParent(message) {
 	for (const origin of origins) window.parent.postMessage(message, origin);
 }
 
-const dispatcher = createDispatcher({
-	api,
-	origins,
-	screenshotPixels: ({ width = viewer.width, height = viewer.height }) => width * height,
-});
-window.addEventListener("message", (event) => {
-	dispatcher.handle(event).then(({ status, reason }) => {
-		if (status === "ignored" && origins.includes(event.origin))
-			console.debug(`embed.html: ignored ${reason}`);
+let viewer;
+try {
+	viewer = new Viewer(canvas, {
+		width: Math.max(1, Math.round(box.width)),
+		height: Math.max(1, Math.round(box.height)),
+		pixelRatio: window.devicePixelRatio || 1,
 	});
-});
-for (const name of EVENTS) {
-	viewer.addEventListener(name, (event) => toParent(eventMessage(name, event.detail ?? {})));
+} catch (error) {
+	// Without WebGL2 the parent gets one error event, {code: "no-webgl", message}, and no ready:
+	// there is no viewer to command (docs/embedding.md; issue 16).
+	hint.textContent = error.message;
+	hint.hidden = false;
+	toParent(eventMessage("error", { code: error.code ?? "failed", message: error.message }));
 }
-toParent(readyMessage(dispatcher.commands));
+if (viewer) start(viewer);
 
-const given = params.get("scene");
-if (given) {
-	const url = new URL(given, location.href);
-	if (url.origin !== location.origin) {
-		viewer.reportError(new Error("scene: only scenes of this site can be loaded by URL parameter"));
-	} else {
-		api.loadScene({ url: url.href }).catch((error) => console.error(error));
+function start(viewer) {
+	followCanvas(viewer, canvas);
+
+	// --- wheel and touch only after focus -------------------------------------------------------------
+
+	let hintTimer;
+	function setFocused(focused) {
+		viewer.controls.enableZoom = focused;
+		document.body.toggleAttribute("data-focused", focused);
+		if (focused) hint.hidden = true;
+	}
+	setFocused(document.hasFocus());
+	window.addEventListener("focus", () => setFocused(true));
+	window.addEventListener("blur", () => setFocused(false));
+	canvas.addEventListener("pointerdown", () => {
+		canvas.focus({ preventScroll: true });
+		setFocused(true);
+	});
+	canvas.addEventListener(
+		"wheel",
+		() => {
+			if (viewer.controls.enableZoom) return;
+			hint.textContent = "Click the view to zoom with the wheel";
+			hint.hidden = false;
+			clearTimeout(hintTimer);
+			hintTimer = setTimeout(() => {
+				hint.hidden = true;
+			}, 1500);
+		},
+		{ passive: true },
+	);
+
+	// --- the protocol -------------------------------------------------------------------------------
+
+	const api = createViewerApi(viewer);
+	window.spmm = api;
+	window.spmmViewer = viewer;
+
+	const dispatcher = createDispatcher({
+		api,
+		origins,
+		screenshotPixels: ({ width = viewer.width, height = viewer.height }) => width * height,
+	});
+	window.addEventListener("message", (event) => {
+		dispatcher.handle(event).then(({ status, reason }) => {
+			if (status === "ignored" && origins.includes(event.origin))
+				console.debug(`embed.html: ignored ${reason}`);
+		});
+	});
+	for (const name of EVENTS) {
+		viewer.addEventListener(name, (event) => toParent(eventMessage(name, event.detail ?? {})));
+	}
+	toParent(readyMessage(dispatcher.commands));
+
+	const given = params.get("scene");
+	if (given) {
+		const url = new URL(given, location.href);
+		if (url.origin !== location.origin) {
+			viewer.reportError(new Error("scene: only scenes of this site can be loaded by URL parameter"));
+		} else {
+			api.loadScene({ url: url.href }).catch((error) => console.error(error));
+		}
 	}
 }

@@ -118,7 +118,7 @@ export class Viewer extends EventTarget {
 		super();
 		this.canvas = canvas;
 		// alpha: the background may be transparent (the display writes alpha 1 otherwise).
-		this.renderer = new WebGLRenderer({ canvas, antialias: false, alpha: true });
+		this.renderer = createRenderer(canvas);
 		this.renderer.setPixelRatio(checkPixelRatio(pixelRatio, "Viewer"));
 		this.renderer.setSize(width, height, false);
 		this.renderer.outputColorSpace = SRGBColorSpace;
@@ -1222,6 +1222,24 @@ export class Viewer extends EventTarget {
 		this.accumulator.dispose();
 		this.controls.dispose();
 		this.renderer.dispose();
+	}
+}
+
+/**
+ * three's WebGL2 renderer on `canvas`, or an Error with code "no-webgl" that says so in words a
+ * shopper understands (issue 16: without WebGL2 the pages show it instead of loading forever).
+ */
+function createRenderer(canvas) {
+	try {
+		return new WebGLRenderer({ canvas, antialias: false, alpha: true });
+	} catch (error) {
+		throw Object.assign(
+			new Error(
+				`This browser or device cannot show the 3D viewer: it needs WebGL 2 (${error.message}). Turn on hardware acceleration, or try another browser.`,
+				{ cause: error },
+			),
+			{ code: "no-webgl" },
+		);
 	}
 }
 
