@@ -7,6 +7,7 @@ import { directionTables } from "./directionTables.js";
 import { directionTexture } from "./directionTexture.js";
 import { fetchBytes, fetchJSON, parseJSON, urlName } from "./fetchFile.js";
 import { MAX_FILE_BYTES } from "./limits.js";
+import { sharedFile } from "./sharedFiles.js";
 import { validateManifest } from "./validateManifest.js";
 import { viewPointsTexture } from "./viewPoints.js";
 
@@ -59,6 +60,8 @@ export class SPMMLoader extends Loader {
 			}
 			const total = entries.reduce((sum, f) => sum + f.bytes, 0);
 			let loaded = 0;
+			let fetched = 0; // the bytes this load requested (shared direction tables are not)
+			const directionFiles = new Set([manifest.directions.light, manifest.directions.view]);
 			const buffers = {};
 			for (const entry of entries) {
 				if (entry.bytes > MAX_FILE_BYTES) {
@@ -70,11 +73,22 @@ export class SPMMLoader extends Loader {
 			await Promise.all(
 				entries.map(async (entry) => {
 					const fileUrl = new URL(entry.path, manifestUrl);
-					try {
-						// Never more than the manifest lists: checkFile refuses any other size anyway.
+					// Never more than the manifest lists: checkFile refuses any other size anyway.
+					const fetchOwn = async () => {
 						const buffer = await fetchBytes(fileUrl, { maxBytes: entry.bytes, signal: controller.signal });
 						await checkFile(entry, buffer, urlName(fileUrl));
-						buffers[entry.path] = buffer;
+						return buffer;
+					};
+					try {
+						if (directionFiles.has(entry.path)) {
+							// The direction tables, shared by content with other materials (issue 16).
+							const { buffer, shared } = await sharedFile(entry, fetchOwn);
+							buffers[entry.path] = buffer;
+							if (!shared) fetched += entry.bytes;
+						} else {
+							buffers[entry.path] = await fetchOwn();
+							fetched += entry.bytes;
+						}
 					} catch (error) {
 						controller.abort(error); // the other downloads stop, and report nothing more
 						throw error;
@@ -83,7 +97,9 @@ export class SPMMLoader extends Loader {
 					if (onProgress && !controller.signal.aborted) onProgress({ loaded, total });
 				}),
 			);
-			return await this.parse(manifest, buffers, where);
+			const asset = await this.parse(manifest, buffers, where);
+			asset.fetchedBytes = fetched;
+			return asset;
 		} catch (error) {
 			throw prefixed(error);
 		} finally {
@@ -130,6 +146,7 @@ export class SPMMLoader extends Loader {
 export class SPMMAsset {
 	constructor(manifest, textures, light, view) {
 		this.manifest = manifest;
+		this.fetchedBytes = 0; // what loadAsync requested for it (not the shared direction tables)
 		this.textures = textures;
 		this.light = { ...light, texture: directionTexture(light) };
 		// The view directions' (x, y) (RG32F): relief method reprojection's spmmViewPoints (issue 14).

@@ -446,10 +446,7 @@ export class Viewer extends EventTarget {
 						{ signal },
 					)
 					.then((asset) => {
-						this.bytesLoaded += asset.manifest.files.reduce(
-							(s, f) => s + (f.path === "preview.png" ? 0 : f.bytes),
-							0,
-						);
+						this.bytesLoaded += asset.fetchedBytes; // not the direction tables it shared
 						return asset;
 					}),
 			);
