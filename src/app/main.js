@@ -73,10 +73,11 @@ function start(viewer) {
 	window.spmmViewer = viewer;
 	// The canvas's CSS box and the device pixel ratio, followed; a scene's canvas size gives way to them.
 	followCanvas(viewer, canvas);
+	// The bar shows the whole load's one monotonic figure; the status (a live region a screen reader
+	// announces) changes only at milestones: loading, ready, an error (issue 16).
 	viewer.addEventListener("progress", ({ detail }) => {
-		const share = detail.total ? Math.min(1, detail.loaded / detail.total) : 0;
-		setState("loading", `Loading… ${Math.round(100 * share)}%`);
-		progressBar.value = share;
+		if (document.body.dataset.state !== "loading") setState("loading", "Loading…");
+		progressBar.value = detail.totalProgress;
 	});
 	// Every failed scene load (this page's, or the panel's) ends in the error state: a failed load
 	// cancels its downloads still in flight, so no progress event follows its error event.

@@ -28,6 +28,7 @@ import { EnvironmentLighting } from "./EnvironmentLighting.js";
 import { DEFAULT_FRAME_BUDGET_MS, governFrame, initialGovernor, MAX_RENDER_SCALE } from "./frameGovernor.js";
 import { jitter } from "./jitter.js";
 import { loadEnvironment, STUDIO_ENVIRONMENT_URL } from "./loadEnvironment.js";
+import { ProgressTracker } from "./ProgressTracker.js";
 import { TONE_MAPPINGS } from "./toneMappings.js";
 import { upgradeMaterial, upgradeScene } from "./upgradeScene.js";
 import { validateLighting } from "./validateLighting.js";
@@ -104,7 +105,8 @@ const SHARED_UNIFORMS = [
  * to meet `frameBudgetMs`, and with the preset "fast" when even the smallest scale is over it.
  * `renderSamples(n)` accumulates n samples at once; `screenshot()` shows the converged mean.
  *
- * Events: "progress" ({loaded, total} bytes), "loaded", "error" ({message}), "render"
+ * Events: "progress" ({loaded, total} bytes of one file, totalProgress 0 … 1 of the whole load,
+ * never going down), "loaded", "error" ({message}), "render"
  * ({frameMs, samples, mode}, after every frame), "contextlost", "contextrestored". A failed or superseded `loadScene` cancels its
  * downloads still in flight, and no progress event follows its error.
  *
@@ -176,6 +178,7 @@ export class Viewer extends EventTarget {
 		this.contextLost = false;
 		this.loads = new Map(); // url → Promise, so a material used twice is fetched once
 		this.sceneLoad = null; // the AbortController of the loadScene in progress
+		this.loadTracker = null; // its ProgressTracker (one monotonic figure for the whole load)
 		canvas.addEventListener("webglcontextlost", (event) => {
 			event.preventDefault(); // lets the browser restore it
 			this.contextLost = true;
@@ -231,14 +234,29 @@ export class Viewer extends EventTarget {
 			// An environment that fails is reported (the "error" event, environmentError) and the
 			// studio environment stands in: the scene still shows, lit (issue 15).
 			this.environmentError = null;
+			const materials = scene.materials.filter((m) => used.has(m.id));
+			const tracker = new ProgressTracker([
+				"environment",
+				...scene.models.map((m) => `model:${m.id}`),
+				...materials.map((m) => `material:${m.id}`),
+			]);
+			this.loadTracker = tracker;
+			const done = (key) => (result) => {
+				if (this.loadTracker === tracker) this.#taskDone(key);
+				return result;
+			};
 			await Promise.all([
-				this.setEnvironment(environment, { signal, where: `${where}: field environment` }).catch((error) => {
-					if (!signal.aborted) this.environmentError = error;
-				}),
-				...scene.models.map((m) => this.loadModel({ ...m, url: new URL(m.url, baseUrl).href }, { signal })),
-				...scene.materials
-					.filter((m) => used.has(m.id))
-					.map((m) => this.loadMaterial(m.id, new URL(m.url, baseUrl).href, m, { signal })),
+				this.setEnvironment(environment, { signal, where: `${where}: field environment` })
+					.catch((error) => {
+						if (!signal.aborted) this.environmentError = error;
+					})
+					.then(done("environment")),
+				...scene.models.map((m) =>
+					this.loadModel({ ...m, url: new URL(m.url, baseUrl).href }, { signal }).then(done(`model:${m.id}`)),
+				),
+				...materials.map((m) =>
+					this.loadMaterial(m.id, new URL(m.url, baseUrl).href, m, { signal }).then(done(`material:${m.id}`)),
+				),
 			]);
 			if (signal.aborted) throw signal.reason;
 			for (const a of scene.assignments) this.assignMaterial(a.model, a.slot, a.material, { scale: a.scale });
@@ -252,7 +270,10 @@ export class Viewer extends EventTarget {
 			if (!superseded) this.reportError(error);
 			throw error;
 		} finally {
-			if (this.sceneLoad === controller) this.sceneLoad = null;
+			if (this.sceneLoad === controller) {
+				this.sceneLoad = null;
+				this.loadTracker = null;
+			}
 			if (!this.sceneLoad) this.#releaseUnused(); // else the next scene's loads are in the cache
 		}
 	}
@@ -362,7 +383,7 @@ export class Viewer extends EventTarget {
 	 */
 	async loadModel({ id, url, bytes, position, rotationDeg, scale }, { signal } = {}) {
 		const onProgress = (loaded, total) => {
-			if (!signal?.aborted) this.progress(loaded, total);
+			if (!signal?.aborted) this.progress(loaded, total, `model:${id}`);
 		};
 		const data = bytes ?? (await fetchBytes(url, { onProgress, signal }));
 		const where = url ?? `model ${id}`;
@@ -441,7 +462,7 @@ export class Viewer extends EventTarget {
 					.loadAsync(
 						url,
 						({ loaded, total }) => {
-							if (!signal?.aborted) this.progress(loaded, total);
+							if (!signal?.aborted) this.progress(loaded, total, `material:${id}`);
 						},
 						{ signal },
 					)
@@ -751,7 +772,7 @@ export class Viewer extends EventTarget {
 					: await loadEnvironment(url, {
 							signal: controller.signal,
 							where: valid.url ? urlName(url) : "the studio environment",
-							onProgress: (loaded, total) => this.progress(loaded, total),
+							onProgress: (loaded, total) => this.progress(loaded, total, "environment"),
 						});
 				if (controller.signal.aborted) throw controller.signal.reason;
 				environment.setMap(map);
@@ -1202,8 +1223,25 @@ export class Viewer extends EventTarget {
 		};
 	}
 
-	progress(loaded, total) {
-		this.dispatchEvent(new CustomEvent("progress", { detail: { loaded, total } }));
+	/**
+	 * A "progress" event: `loaded` of `total` bytes of task `key` (a model, a material, the
+	 * environment), and `totalProgress`, one figure from 0 to 1 for the whole scene load that never
+	 * goes down (src/viewer/ProgressTracker.js; issue 16), or for this task alone outside one.
+	 */
+	progress(loaded, total, key = "load") {
+		const tracker = this.loadTracker ?? new ProgressTracker();
+		const totalProgress = tracker.update(key, loaded, total);
+		this.dispatchEvent(new CustomEvent("progress", { detail: { loaded, total, totalProgress } }));
+	}
+
+	/** Task `key` of the scene load is done (cached and shared files make no progress of their own). */
+	#taskDone(key) {
+		if (!this.loadTracker) return;
+		const before = this.loadTracker.value;
+		const totalProgress = this.loadTracker.finish(key);
+		if (totalProgress > before) {
+			this.dispatchEvent(new CustomEvent("progress", { detail: { loaded: 0, total: 0, totalProgress } }));
+		}
 	}
 
 	reportError(error) {
