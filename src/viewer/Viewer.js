@@ -4,6 +4,7 @@ import {
 	DirectionalLight,
 	Group,
 	MathUtils,
+	MeshStandardMaterial,
 	PCFShadowMap,
 	PerspectiveCamera,
 	Scene,
@@ -37,6 +38,11 @@ import { MAX_SCALE, validateCamera, validateLight } from "./validateSceneValues.
 
 const MM_PER_UV = 10; // the demo models' convention: 1 uv unit = 10 mm of surface (public/models)
 const DEFAULT_LIGHTS = [{ direction: [0.6, 0.9, 0.8], color: [1, 1, 1], intensity: Math.PI }];
+/**
+ * What a slot shows while its SPMM loads (issue 16): a neutral mid grey, rough, lit by the same
+ * environment and lights; never disposed (shared by every model).
+ */
+const NEUTRAL_MATERIAL = new MeshStandardMaterial({ name: "loading", color: 0x8c8c8c, roughness: 0.85 });
 /** The background colour without a scene (the app's dark grey). */
 const DEFAULT_BACKGROUND = "#20242a";
 /** Shadow maps of the directional lights that cast shadows (issue 15): texels a side, PCF radius. */
@@ -251,9 +257,12 @@ export class Viewer extends EventTarget {
 						if (!signal.aborted) this.environmentError = error;
 					})
 					.then(done("environment")),
-				...scene.models.map((m) =>
-					this.loadModel({ ...m, url: new URL(m.url, baseUrl).href }, { signal }).then(done(`model:${m.id}`)),
-				),
+				...scene.models.map((m) => {
+					const neutralSlots = new Set(scene.assignments.filter((a) => a.model === m.id).map((a) => a.slot));
+					return this.loadModel({ ...m, url: new URL(m.url, baseUrl).href }, { signal, neutralSlots }).then(
+						done(`model:${m.id}`),
+					);
+				}),
 				...materials.map((m) =>
 					this.loadMaterial(m.id, new URL(m.url, baseUrl).href, m, { signal }).then(done(`material:${m.id}`)),
 				),
@@ -381,7 +390,7 @@ export class Viewer extends EventTarget {
 	 * @param {{id: string, url?: string, bytes?: ArrayBuffer, position?: number[],
 	 *   rotationDeg?: number[], scale?: number}} options
 	 */
-	async loadModel({ id, url, bytes, position, rotationDeg, scale }, { signal } = {}) {
+	async loadModel({ id, url, bytes, position, rotationDeg, scale }, { signal, neutralSlots } = {}) {
 		const onProgress = (loaded, total) => {
 			if (!signal?.aborted) this.progress(loaded, total, `model:${id}`);
 		};
@@ -428,6 +437,9 @@ export class Viewer extends EventTarget {
 			object.receiveShadow = true;
 			if (!slots.has(slot)) slots.set(slot, []);
 			slots.get(slot).push(object);
+			// A slot whose SPMM is still on its way shows a neutral grey, not the glTF's placeholder
+			// colour (issue 16: a white toe-cap, then a jump to leather).
+			if (neutralSlots?.has(slot)) object.material = NEUTRAL_MATERIAL;
 		});
 		this.models.set(id, { url: url ?? `bytes:${id}`, root, slots });
 		this.scene.add(root);

@@ -69,3 +69,52 @@ describe("loading the demo", () => {
 		await page.close();
 	});
 });
+
+// No frame in the glTF's placeholder colours (issue 16: a white toe-cap and a pale-blue tongue,
+// then a jump): while a slot's SPMM downloads it shows the viewer's neutral grey. On a slow
+// network the shoe arrives long before its materials; every frame rendered in between is checked.
+describe("the frames before the materials arrive", () => {
+	let browser;
+	beforeAll(async () => {
+		browser = await launchBrowser();
+	});
+	afterAll(() => browser?.close());
+
+	it("show every assigned slot in the neutral grey or its SPMM, never the glTF's colour", async () => {
+		const page = await browser.newPage();
+		await page.goto(new URL("/?panel=0&width=160&height=120&samples=1", inject("baseUrl")).href);
+		await page.waitForFunction(() => document.body.dataset.state === "ready", { timeout: 120_000 });
+		const scene = await page.evaluate(() => {
+			const viewer = window.spmmViewer;
+			const s = viewer.getScene();
+			viewer.clear();
+			return s;
+		});
+		await page.setCacheEnabled(false);
+		await page.emulateNetworkConditions({ download: 400_000, upload: 400_000, latency: 40 });
+		const frames = await page.evaluate(async (document) => {
+			const viewer = window.spmmViewer;
+			const seen = [];
+			const assigned = new Set(document.assignments.map((a) => a.slot));
+			const onRender = () => {
+				const model = viewer.models.get("shoe");
+				if (!model) return;
+				const shown = [...model.slots]
+					.filter(([slot]) => assigned.has(slot))
+					.flatMap(([, meshes]) => meshes.map((m) => (m.material.isSPMMMaterial ? "spmm" : m.material.name)));
+				seen.push([...new Set(shown)].sort().join(","));
+			};
+			viewer.addEventListener("render", onRender);
+			await viewer.loadScene(document);
+			await new Promise((resolve) => setTimeout(resolve, 300));
+			viewer.removeEventListener("render", onRender);
+			return seen;
+		}, scene);
+		await page.emulateNetworkConditions(null);
+		expect(frames.length).toBeGreaterThan(0);
+		expect(frames.some((f) => f === "loading")).toBe(true); // frames while the materials were on their way
+		expect(frames.every((f) => f === "loading" || f === "spmm")).toBe(true);
+		expect(frames.at(-1)).toBe("spmm");
+		await page.close();
+	});
+});
