@@ -43,6 +43,8 @@ const DEFAULT_LIGHTS = [{ direction: [0.6, 0.9, 0.8], color: [1, 1, 1], intensit
  * environment and lights; never disposed (shared by every model).
  */
 const NEUTRAL_MATERIAL = new MeshStandardMaterial({ name: "loading", color: 0x8c8c8c, roughness: 0.85 });
+/** The direction from the target the camera frames a product from: three-quarter, from above. */
+const FRAMING_DIRECTION = new Vector3(0.55, 0.35, 0.76).normalize();
 /** The background colour without a scene (the app's dark grey). */
 const DEFAULT_BACKGROUND = "#20242a";
 /** Shadow maps of the directional lights that cast shadows (issue 15): texels a side, PCF radius. */
@@ -149,6 +151,7 @@ export class Viewer extends EventTarget {
 		this.controls = new OrbitControls(this.camera, canvas);
 		canvas.tabIndex = 0; // focusable, so that the keyboard reaches the controls
 		this.controls.listenToKeyEvents(canvas); // arrow keys pan when the canvas has focus
+		canvas.addEventListener("keydown", (event) => this.#keyZoom(event)); // + and − zoom (issue 16)
 		this.controls.addEventListener("change", () => this.requestRender());
 		// Orbit, pan and wheel zoom are interactions; a wheel zoom's ticks each start and end at
 		// once, so the end counts after a short tail.
@@ -271,6 +274,7 @@ export class Viewer extends EventTarget {
 			for (const a of scene.assignments) this.assignMaterial(a.model, a.slot, a.material, { scale: a.scale });
 			if (scene.lights) this.setLights(scene.lights);
 			if (scene.camera) this.setCamera(scene.camera);
+			else this.frameModels(); // a scene without a camera shows its product whole (issue 16)
 			this.dispatchEvent(new Event("loaded"));
 			this.requestRender();
 		} catch (error) {
@@ -900,6 +904,52 @@ export class Viewer extends EventTarget {
 		this.setToneMapping(scene.toneMapping ?? DEFAULT_LIGHTING.toneMapping);
 		this.setShadow({ ...DEFAULT_LIGHTING.shadow, ...scene.shadow });
 		this.#applyBackground();
+	}
+
+	/**
+	 * Points the camera at the centre of the models' bounding box from a three-quarter view (the
+	 * current direction of view when `keepDirection`), at the nearest distance where every corner
+	 * of the box is in view with a 10 % margin (issue 16: a product framed on load).
+	 */
+	frameModels({ keepDirection = false } = {}) {
+		const box = new Box3();
+		for (const model of this.models.values()) box.expandByObject(model.root);
+		if (box.isEmpty()) return;
+		const center = box.getCenter(new Vector3());
+		const direction = keepDirection
+			? this.camera.position.clone().sub(this.controls.target).normalize()
+			: FRAMING_DIRECTION.clone();
+		// The nearest distance at which every corner of the box is inside the view, with a margin.
+		const back = direction;
+		const right = new Vector3(0, 1, 0).cross(back).normalize();
+		const up = back.clone().cross(right);
+		const tanV = Math.tan(MathUtils.degToRad(this.camera.fov) / 2);
+		const tanH = tanV * this.camera.aspect;
+		const margin = 1.1;
+		let distance = 0;
+		for (const x of [box.min.x, box.max.x])
+			for (const y of [box.min.y, box.max.y])
+				for (const z of [box.min.z, box.max.z]) {
+					const c = new Vector3(x, y, z).sub(center);
+					const depth = c.dot(back);
+					const need = Math.max(
+						(margin * Math.abs(c.dot(right))) / tanH,
+						(margin * Math.abs(c.dot(up))) / tanV,
+					);
+					distance = Math.max(distance, depth + need);
+				}
+		const position = center.clone().addScaledVector(direction, distance);
+		this.setCamera({ position: position.toArray(), target: center.toArray() });
+	}
+
+	/** Keyboard zoom on the focused canvas: + (or =) nearer, − farther, as the wheel, when zoom is on. */
+	#keyZoom(event) {
+		if (!this.controls.enableZoom || event.ctrlKey || event.metaKey || event.altKey) return;
+		const step = 0.9; // of the distance a key press (three's dollyIn scales it, as a wheel tick does)
+		if (event.key === "+" || event.key === "=") this.controls.dollyIn(step);
+		else if (event.key === "-" || event.key === "_") this.controls.dollyOut(step);
+		else return;
+		event.preventDefault();
 	}
 
 	setCamera({ position, target, fovDeg }) {
