@@ -145,7 +145,7 @@ try {
 
 const file = join(o.out, "environment.json");
 writeFileSync(file, `${JSON.stringify(doc, null, "\t")}\n`);
-execFileSync(BIOME, ["format", "--write", file], { cwd: REPO, stdio: "ignore" });
+execFileSync(BIOME, ["format", "--write", "--no-errors-on-unmatched", file], { cwd: REPO, stdio: "ignore" });
 const report = environmentReport(doc);
 writeFileSync(join(o.out, "report.md"), report);
 console.log(report);

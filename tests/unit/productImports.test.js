@@ -9,7 +9,13 @@ import { describe, expect, it } from "vitest";
 // library: tests/unit/shaderLibrary.test.js.)
 
 const PAGES = ["index.html", "embed.html", "render.html"];
-const SCRIPT_ROOTS = ["scripts/render.mjs", "scripts/makeModels.mjs", "scripts/summarizeTests.mjs"];
+// The product scripts, and the package entry of <spmm-viewer> (issue 16: npm run build:element).
+const SCRIPT_ROOTS = [
+	"scripts/render.mjs",
+	"scripts/makeModels.mjs",
+	"scripts/summarizeTests.mjs",
+	"src/element/spmm-viewer.js",
+];
 const IMPORT =
 	/(?:^|[\s;])(?:import|export)\s[^"';]*?from\s*["']([^"']+)["']|import\(\s*["']([^"']+)["']\s*\)|^import\s+["']([^"']+)["']/gm;
 

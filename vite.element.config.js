@@ -1,0 +1,14 @@
+import { defineConfig } from "vite";
+
+// `npm run build:element`: <spmm-viewer> as a package (issue 16; docs/element.md): Vite's library
+// mode, one ES module with three inside, in dist-element/. Its assets (the studio environment) are
+// inlined, so the one file is all a page needs.
+export default defineConfig({
+	publicDir: false, // the demo's scenes, models and materials are not part of the package
+	build: {
+		target: "es2022",
+		outDir: "dist-element",
+		emptyOutDir: true,
+		lib: { entry: "src/element/spmm-viewer.js", formats: ["es"], fileName: () => "spmm-viewer.js" },
+	},
+});
