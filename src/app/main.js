@@ -2,7 +2,8 @@ import { CANVAS_MAX_SIZE, CANVAS_MIN_SIZE } from "../material/constants.js";
 import { fetchJSON, urlName } from "../material/fetchFile.js";
 import { MAX_SCENE_BYTES } from "../material/limits.js";
 import { followCanvas } from "../viewer/followCanvas.js";
-import { MAX_SAMPLES, Viewer } from "../viewer/Viewer.js";
+import { MAX_SAMPLES } from "../viewer/Viewer.js";
+import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
 import { controlPanel } from "./controlPanel.js";
 
 // Entry of index.html: the built-in demo scene, or the scene given by the `scene` URL parameter
@@ -54,14 +55,9 @@ canvas.style.width = fixed.width ? `${fixed.width}px` : "100vw";
 canvas.style.height = fixed.height ? `${fixed.height}px` : "100vh";
 const samples = integerParam("samples", 1, MAX_SAMPLES);
 
-const box = canvas.getBoundingClientRect();
 let viewer;
 try {
-	viewer = new Viewer(canvas, {
-		width: Math.max(1, Math.round(box.width)),
-		height: Math.max(1, Math.round(box.height)),
-		pixelRatio: window.devicePixelRatio || 1,
-	});
+	viewer = viewerOnCanvas(canvas);
 } catch (error) {
 	// Without WebGL2 (error.code "no-webgl") the page says so, and loads nothing (issue 16).
 	setState("error", "The 3D viewer cannot start in this browser.");

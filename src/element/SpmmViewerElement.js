@@ -1,6 +1,6 @@
 import { MathUtils, Spherical, Vector3 } from "three";
 import { followCanvas } from "../viewer/followCanvas.js";
-import { Viewer } from "../viewer/Viewer.js";
+import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
 
 // <spmm-viewer> (issue 16): the viewer as a custom element a product page uses without an iframe.
 // Attributes follow model-viewer's where the meaning is the same (docs/element.md):
@@ -94,12 +94,7 @@ export class SpmmViewerElement extends HTMLElement {
 	connectedCallback() {
 		if (this.viewer) return;
 		try {
-			const box = this.getBoundingClientRect();
-			this.viewer = new Viewer(this.canvas, {
-				width: Math.max(1, Math.round(box.width)),
-				height: Math.max(1, Math.round(box.height)),
-				pixelRatio: window.devicePixelRatio || 1,
-			});
+			this.viewer = viewerOnCanvas(this.canvas, this.getBoundingClientRect());
 		} catch (error) {
 			this.#fail(error); // no WebGL2: the poster stays, with the message
 			return;

@@ -1,6 +1,6 @@
 import { followCanvas } from "../viewer/followCanvas.js";
-import { Viewer } from "../viewer/Viewer.js";
 import { createViewerApi } from "../viewer/viewerApi.js";
+import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
 import { allowedOrigins } from "./allowedOrigins.js";
 import { createDispatcher } from "./createDispatcher.js";
 import { EVENTS, eventMessage, readyMessage } from "./protocolMessages.js";
@@ -24,9 +24,6 @@ const { origins, rejected } = allowedOrigins({
 });
 if (rejected.length) console.warn(`embed.html: origins not allowed: ${rejected.join(", ")}`);
 
-// The canvas fills the frame (embed.css); the viewer follows its box and the device pixel ratio,
-// and the frame's size wins over a scene's canvas size.
-const box = canvas.getBoundingClientRect();
 const framed = window.parent !== window;
 /** Posts to the parent once per allowed origin: the browser delivers only the copy whose origin matches. */
 function toParent(message) {
@@ -34,13 +31,11 @@ function toParent(message) {
 	for (const origin of origins) window.parent.postMessage(message, origin);
 }
 
+// The canvas fills the frame (embed.css); the viewer follows its box and the device pixel ratio,
+// and the frame's size wins over a scene's canvas size.
 let viewer;
 try {
-	viewer = new Viewer(canvas, {
-		width: Math.max(1, Math.round(box.width)),
-		height: Math.max(1, Math.round(box.height)),
-		pixelRatio: window.devicePixelRatio || 1,
-	});
+	viewer = viewerOnCanvas(canvas);
 } catch (error) {
 	// Without WebGL2 the parent gets one error event, {code: "no-webgl", message}, and no ready:
 	// there is no viewer to command (docs/embedding.md; issue 16).
