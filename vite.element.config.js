@@ -10,5 +10,8 @@ export default defineConfig({
 		outDir: "dist-element",
 		emptyOutDir: true,
 		lib: { entry: "src/element/spmm-viewer.js", formats: ["es"], fileName: () => "spmm-viewer.js" },
+		// A page loads this one file as it is: minified whitespace too, which library mode leaves
+		// for the bundlers of library users.
+		rolldownOptions: { output: { minify: true } },
 	},
 });
