@@ -18,9 +18,20 @@ export const MAX_ENVIRONMENT_BYTES = 256 * 1024 * 1024;
  * {width, height, data} with rows from the top. Errors name `where` (default: the file's name).
  */
 export async function loadEnvironment(url, { signal, where = urlName(url), onProgress } = {}) {
-	const bytes = await fetchBytes(url, { signal, onProgress, maxBytes: MAX_ENVIRONMENT_BYTES });
+	const bytes =
+		url === STUDIO_ENVIRONMENT_URL && url.startsWith("data:")
+			? studioBytes(url) // the package build inlines it (npm run build:element)
+			: await fetchBytes(url, { signal, onProgress, maxBytes: MAX_ENVIRONMENT_BYTES });
 	const start = performance.now();
 	const map = parseEnvironment(bytes, where);
 	map.parseMs = performance.now() - start;
 	return map;
+}
+
+/** The bytes of the studio environment inlined as a base64 data: URL (the viewer's own asset). */
+function studioBytes(url) {
+	const binary = atob(url.slice(url.indexOf(",") + 1));
+	const bytes = new Uint8Array(binary.length);
+	for (let i = 0; i < binary.length; i++) bytes[i] = binary.charCodeAt(i);
+	return bytes.buffer;
 }

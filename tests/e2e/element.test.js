@@ -1,3 +1,4 @@
+import { execFileSync } from "node:child_process";
 import { PNG } from "pngjs";
 import { afterAll, beforeAll, describe, expect, it } from "vitest";
 import { launchBrowser, openPage } from "./browser.js";
@@ -93,5 +94,36 @@ describe("<spmm-viewer> in a plain page", () => {
 		expect(result.errors[0].message).toContain("no-such-scene.json: HTTP 404");
 		expect(result.shown).toContain("HTTP 404");
 		page.problems.length = 0; // the browser logs the 404 itself
+	});
+});
+
+// The package itself (npm run build:element, Vite's library mode): one module, three inside, the
+// studio environment inlined, which a page loads with one script tag.
+describe("the built <spmm-viewer> package", () => {
+	let browser;
+	beforeAll(async () => {
+		execFileSync("node_modules/.bin/vite", [
+			"build",
+			"--config",
+			"vite.element.config.js",
+			"--outDir",
+			"test-results/element-package",
+			"--logLevel",
+			"warn",
+		]);
+		browser = await launchBrowser();
+	});
+	afterAll(() => browser?.close());
+
+	it("loads the demo from one script tag, lit by its inlined studio environment", async () => {
+		const page = await openPage(browser, "/tests/e2e/element/package.html");
+		await page.waitForFunction(() => window.events.length > 0, { timeout: 120_000 });
+		const result = await page.evaluate(() => ({
+			events: window.events,
+			environment: document.querySelector("spmm-viewer").viewer.getStats().environment,
+		}));
+		expect(result.events).toEqual([{ type: "load", detail: expect.anything() }]);
+		expect(result.environment).toMatchObject({ width: 1024, height: 512 });
+		expect(page.problems).toEqual([]);
 	});
 });
