@@ -64,7 +64,6 @@ uniform int spmmEnvShadowOffset;
 float spmmLightShadow[NUM_DIR_LIGHTS];
 #endif
 
-// The viewer holds at most SPMM_MAX_LIGHTS lights (the scene schema's lights maxItems).
 // The viewer holds at most SPMM_MAX_LIGHTS lights (the scene schema's lights maxItems), and
 // SPMM_ENV_SHADOWS shadow-only lights for the environment's strongest lights (issue 15).
 #if NUM_DIR_LIGHTS > SPMM_MAX_LIGHTS + SPMM_ENV_SHADOWS

@@ -17,11 +17,11 @@ void main() {
 	vWorldPosition = world.xyz;
 	vWorldNormal = normalize(mat3(modelMatrix) * normal);
 	vWorldTangent = vec4(normalize(mat3(modelMatrix) * tangent.xyz), tangent.w);
-	gl_Position = projectionMatrix * viewMatrix * world;
+	vec4 mvPosition = viewMatrix * world;
+	gl_Position = projectionMatrix * mvPosition;
 	// three's shadow coordinates of the directional lights that cast shadows (issue 15): its chunk
 	// reads worldPosition, mvPosition and the view-space normal under these names.
 	vec4 worldPosition = world;
-	vec4 mvPosition = viewMatrix * world;
 	vec3 transformedNormal = normalMatrix * normal;
 #include <shadowmap_vertex>
 }

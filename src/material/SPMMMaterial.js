@@ -66,7 +66,6 @@ export class SPMMMaterial extends ShaderMaterial {
 		this.isSPMMMaterial = true;
 		this.asset = asset;
 		this._knobs = {};
-		this._environmentLights = 0;
 		this.setEnvironmentLights(environment.count, environment.uniforms, {
 			compile: false,
 			shadows: environment.shadows ?? 0,

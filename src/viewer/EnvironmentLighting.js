@@ -56,9 +56,7 @@ export class EnvironmentLighting {
 	setMap(map) {
 		const texture = environmentTexture(map);
 		const start = performance.now();
-		const generator = new PMREMGenerator(this.renderer);
-		const pmrem = generator.fromEquirectangular(texture);
-		generator.dispose();
+		const pmrem = this.#pmremOf(texture);
 		this.timings.pmremMs = performance.now() - start;
 		this.#disposeTextures();
 		this.map = map;
@@ -76,11 +74,19 @@ export class EnvironmentLighting {
 	 */
 	restorePmrem() {
 		if (!this.texture) return;
-		const generator = new PMREMGenerator(this.renderer);
-		const pmrem = generator.fromEquirectangular(this.texture);
-		generator.dispose();
+		const pmrem = this.#pmremOf(this.texture);
 		this.pmrem?.dispose();
 		this.pmrem = pmrem;
+	}
+
+	/** three's PMREM render target of an equirectangular texture (for standard materials). */
+	#pmremOf(texture) {
+		const generator = new PMREMGenerator(this.renderer);
+		try {
+			return generator.fromEquirectangular(texture);
+		} finally {
+			generator.dispose();
+		}
 	}
 
 	/** The number of lights (1 … MAX_ENVIRONMENT_LIGHTS): a new median cut. */

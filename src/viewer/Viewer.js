@@ -721,8 +721,7 @@ export class Viewer extends EventTarget {
 	 * sphere (so the whole product shadows at the map's full resolution), and a new shadow map.
 	 */
 	#fitShadowCameras() {
-		const box = new Box3();
-		for (const model of this.models.values()) box.expandByObject(model.root);
+		const box = this.#modelsBox();
 		const sphere = box.isEmpty() ? new Sphere(new Vector3(), 1) : box.getBoundingSphere(new Sphere());
 		const r = Math.max(sphere.radius, 1e-3);
 		for (const light of [...this.lightGroup.children, ...this.environmentShadowGroup.children]) {
@@ -741,6 +740,13 @@ export class Viewer extends EventTarget {
 			light.target.updateMatrixWorld();
 		}
 		this.shadowsDirty = true;
+	}
+
+	/** The world bounding box of every model (empty without one). */
+	#modelsBox() {
+		const box = new Box3();
+		for (const model of this.models.values()) box.expandByObject(model.root);
+		return box;
 	}
 
 	/** After models come, go or move: the shadow cameras, the contact shadow and a new frame. */
@@ -907,20 +913,15 @@ export class Viewer extends EventTarget {
 	}
 
 	/**
-	 * Points the camera at the centre of the models' bounding box from a three-quarter view (the
-	 * current direction of view when `keepDirection`), at the nearest distance where every corner
-	 * of the box is in view with a 10 % margin (issue 16: a product framed on load).
+	 * Points the camera at the centre of the models' bounding box from a three-quarter view, at
+	 * the nearest distance where every corner of the box is in view with a 10 % margin (issue 16:
+	 * a product framed on load).
 	 */
-	frameModels({ keepDirection = false } = {}) {
-		const box = new Box3();
-		for (const model of this.models.values()) box.expandByObject(model.root);
+	frameModels() {
+		const box = this.#modelsBox();
 		if (box.isEmpty()) return;
 		const center = box.getCenter(new Vector3());
-		const direction = keepDirection
-			? this.camera.position.clone().sub(this.controls.target).normalize()
-			: FRAMING_DIRECTION.clone();
-		// The nearest distance at which every corner of the box is inside the view, with a margin.
-		const back = direction;
+		const back = FRAMING_DIRECTION;
 		const right = new Vector3(0, 1, 0).cross(back).normalize();
 		const up = back.clone().cross(right);
 		const tanV = Math.tan(MathUtils.degToRad(this.camera.fov) / 2);
@@ -938,7 +939,7 @@ export class Viewer extends EventTarget {
 					);
 					distance = Math.max(distance, depth + need);
 				}
-		const position = center.clone().addScaledVector(direction, distance);
+		const position = center.clone().addScaledVector(back, distance);
 		this.setCamera({ position: position.toArray(), target: center.toArray() });
 	}
 
