@@ -6,6 +6,7 @@ import { decodeTexture } from "./decodeTexture.js";
 import { directionTables } from "./directionTables.js";
 import { directionTexture } from "./directionTexture.js";
 import { fetchBytes, fetchJSON, parseJSON, urlName } from "./fetchFile.js";
+import { firstTier } from "./firstTier.js";
 import { MAX_FILE_BYTES } from "./limits.js";
 import { sharedFile } from "./sharedFiles.js";
 import { validateManifest } from "./validateManifest.js";
@@ -43,6 +44,38 @@ export class SPMMLoader extends Loader {
 	 * @returns {Promise<SPMMAsset>}
 	 */
 	async loadAsync(url, onProgress, { signal } = {}) {
+		return this.stream(url, { onProgress, signal, tiers: false }).full;
+	}
+
+	/**
+	 * Streams a material in two tiers (issue 16; src/material/firstTier.js): `first` resolves with
+	 * an asset of what the preset `lobes` reads (no residual), `full` with the whole material once
+	 * the residual and LPCA files have come too. The deferred files are requested only when `gate`
+	 * (a Promise; default: none) settles, so that a page can fetch every material's first tier
+	 * before any residual. A material packed without a residual has one tier: `first` and `full` are
+	 * the same asset. With `tiers` false everything is fetched at once and both are the whole asset.
+	 * Progress is over the bytes of both tiers. A failure rejects `full` (and `first` if it comes
+	 * before the first tier) and cancels every download of the material.
+	 *
+	 * @param {string} url
+	 * @param {{onProgress?: (progress: {loaded: number, total: number}) => void, signal?: AbortSignal,
+	 *   gate?: Promise<unknown>, tiers?: boolean}} [options]
+	 * @returns {{first: Promise<SPMMAsset>, full: Promise<SPMMAsset>}}
+	 */
+	stream(url, { onProgress, signal, gate, tiers = true } = {}) {
+		let resolveFirst;
+		let rejectFirst;
+		const first = new Promise((resolve, reject) => {
+			resolveFirst = resolve;
+			rejectFirst = reject;
+		});
+		const full = this.#load(url, { onProgress, signal, gate, tiers, onFirst: resolveFirst });
+		full.then(resolveFirst, rejectFirst); // one tier, or a failure before the first came
+		first.catch(() => {}); // a caller that awaits only `full` leaves no unhandled rejection
+		return { first, full };
+	}
+
+	async #load(url, { onProgress, signal, gate, tiers, onFirst }) {
 		const manifestUrl = new URL(this.manager.resolveURL(this.path + url), globalThis.location?.href);
 		const controller = new AbortController();
 		const stop = () => controller.abort(signal.reason);
@@ -58,11 +91,6 @@ export class SPMMLoader extends Loader {
 					throw new Error(`${where}: refers to ${path}, absent from field files`);
 				}
 			}
-			const total = entries.reduce((sum, f) => sum + f.bytes, 0);
-			let loaded = 0;
-			let fetched = 0; // the bytes this load requested (shared direction tables are not)
-			const directionFiles = new Set([manifest.directions.light, manifest.directions.view]);
-			const buffers = {};
 			for (const entry of entries) {
 				if (entry.bytes > MAX_FILE_BYTES) {
 					throw new Error(
@@ -70,41 +98,69 @@ export class SPMMLoader extends Loader {
 					);
 				}
 			}
-			await Promise.all(
-				entries.map(async (entry) => {
-					const fileUrl = new URL(entry.path, manifestUrl);
-					// Never more than the manifest lists: checkFile refuses any other size anyway.
-					const fetchOwn = async () => {
-						const buffer = await fetchBytes(fileUrl, { maxBytes: entry.bytes, signal: controller.signal });
-						await checkFile(entry, buffer, urlName(fileUrl));
-						return buffer;
-					};
-					try {
-						if (directionFiles.has(entry.path)) {
-							// The direction tables, shared by content with other materials (issue 16).
-							const { buffer, shared } = await sharedFile(entry, fetchOwn);
-							buffers[entry.path] = buffer;
-							if (!shared) fetched += entry.bytes;
-						} else {
-							buffers[entry.path] = await fetchOwn();
-							fetched += entry.bytes;
-						}
-					} catch (error) {
-						controller.abort(error); // the other downloads stop, and report nothing more
-						throw error;
-					}
-					loaded += entry.bytes;
-					if (onProgress && !controller.signal.aborted) onProgress({ loaded, total });
-				}),
-			);
+			const total = entries.reduce((sum, f) => sum + f.bytes, 0);
+			const progress = { loaded: 0, total, fetched: 0 }; // fetched: what this load requested
+			// Its size is known from the manifest: said at once, so that a page's one progress figure
+			// weighs this material by its bytes from the start (src/viewer/ProgressTracker.js).
+			if (onProgress && !controller.signal.aborted) onProgress({ loaded: 0, total });
+			const buffers = {};
+			const fetchAll = (list) =>
+				this.#fetchEntries(list, { manifest, manifestUrl, buffers, progress, controller, onProgress });
+			const tier = tiers ? firstTier(manifest) : null;
+			if (tier) {
+				await fetchAll(entries.filter((f) => !tier.deferred.has(f.path)));
+				const preview = await this.parse(tier.manifest, buffers, where);
+				preview.fetchedBytes = progress.fetched;
+				preview.tier = "first";
+				onFirst(preview);
+				await gate;
+				if (controller.signal.aborted) throw controller.signal.reason;
+				await fetchAll(entries.filter((f) => tier.deferred.has(f.path)));
+			} else {
+				await fetchAll(entries);
+			}
 			const asset = await this.parse(manifest, buffers, where);
-			asset.fetchedBytes = fetched;
+			asset.fetchedBytes = progress.fetched;
 			return asset;
 		} catch (error) {
+			controller.abort(error); // the other downloads stop, and report nothing more
 			throw prefixed(error);
 		} finally {
 			signal?.removeEventListener("abort", stop);
 		}
+	}
+
+	/** Fetches and checks `entries` into `buffers`, the direction tables shared by content. */
+	async #fetchEntries(entries, { manifest, manifestUrl, buffers, progress, controller, onProgress }) {
+		const directionFiles = new Set([manifest.directions.light, manifest.directions.view]);
+		await Promise.all(
+			entries.map(async (entry) => {
+				const fileUrl = new URL(entry.path, manifestUrl);
+				// Never more than the manifest lists: checkFile refuses any other size anyway.
+				const fetchOwn = async () => {
+					const buffer = await fetchBytes(fileUrl, { maxBytes: entry.bytes, signal: controller.signal });
+					await checkFile(entry, buffer, urlName(fileUrl));
+					return buffer;
+				};
+				try {
+					if (directionFiles.has(entry.path)) {
+						// The direction tables, shared by content with other materials (issue 16).
+						const { buffer, shared } = await sharedFile(entry, fetchOwn);
+						buffers[entry.path] = buffer;
+						if (!shared) progress.fetched += entry.bytes;
+					} else {
+						buffers[entry.path] = await fetchOwn();
+						progress.fetched += entry.bytes;
+					}
+				} catch (error) {
+					controller.abort(error); // the other downloads stop, and report nothing more
+					throw error;
+				}
+				progress.loaded += entry.bytes;
+				if (onProgress && !controller.signal.aborted)
+					onProgress({ loaded: progress.loaded, total: progress.total });
+			}),
+		);
 	}
 
 	/**
@@ -146,7 +202,8 @@ export class SPMMLoader extends Loader {
 export class SPMMAsset {
 	constructor(manifest, textures, light, view) {
 		this.manifest = manifest;
-		this.fetchedBytes = 0; // what loadAsync requested for it (not the shared direction tables)
+		this.fetchedBytes = 0; // what its load requested (not the shared direction tables), both tiers
+		this.tier = "full"; // or "first": streamed, its residual still to come (src/material/firstTier.js)
 		this.textures = textures;
 		this.light = { ...light, texture: directionTexture(light) };
 		// The view directions' (x, y) (RG32F): relief method reprojection's spmmViewPoints (issue 14).

@@ -87,7 +87,8 @@ async function spmmRender({ scene, baseUrl, where, width, height, samples }) {
 	viewer.document = scene;
 	viewer.where = where;
 	try {
-		await viewer.loadScene(scene, { baseUrl, where });
+		// One tier: a render waits for the finished picture anyway (no first-tier shaders to compile).
+		await viewer.loadScene(scene, { baseUrl, where, streaming: false });
 	} catch (error) {
 		if (error instanceof AssetError)
 			return { ok: false, kind: "asset", message: error.message, url: error.url };

@@ -7,7 +7,9 @@ export default async function setup({ provide }) {
 	const executablePath = findChromium();
 	const server = await createServer({
 		configFile: "vite.config.js",
-		server: { port: 0, strictPort: false, host: "127.0.0.1" },
+		// No HMR and no file watching: an edit to the sources during a run must not reload the pages
+		// under test (a reload destroys their execution context mid-test).
+		server: { port: 0, strictPort: false, host: "127.0.0.1", hmr: false, watch: null },
 		logLevel: "warn",
 	});
 	await server.listen();

@@ -1,5 +1,5 @@
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, readdirSync, readFileSync, rmSync } from "node:fs";
+import { cpSync, mkdtempSync, readdirSync, readFileSync, rmSync } from "node:fs";
 import { createServer } from "node:http";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
@@ -13,6 +13,7 @@ import { SPMMLoader } from "../../src/material/SPMMLoader.js";
 let root;
 let server;
 let base;
+const requests = []; // every path the server was asked for, in order
 
 function folder(name) {
 	const dir = join(root, name);
@@ -29,7 +30,11 @@ const parse = ({ manifest, buffers }) => new SPMMLoader().parse(manifest, buffer
 beforeAll(() => {
 	root = mkdtempSync(join(tmpdir(), "spmm-loader-"));
 	execFileSync(".venv/bin/python", ["tests/unit/fixtures/make_materials.py", root]);
+	// The ktx2 material without its residual file on the server (the streaming test).
+	cpSync(join(root, "ktx2"), join(root, "broken-residual"), { recursive: true });
+	rmSync(join(root, "broken-residual", "residual.ktx2"));
 	server = createServer((request, response) => {
+		requests.push(new URL(request.url, "http://x").pathname);
 		try {
 			const body = readFileSync(join(root, decodeURIComponent(new URL(request.url, "http://x").pathname)));
 			response.writeHead(200).end(body);
@@ -89,6 +94,51 @@ describe("SPMMLoader", () => {
 		await expect(new SPMMLoader().loadAsync(`${base}/nope/manifest.json`)).rejects.toThrow(
 			`SPMMLoader: ${base}/nope/manifest.json: HTTP 404 Not Found`,
 		);
+	});
+
+	it("streams a material in two tiers: every lobe first, the residual after the gate", async () => {
+		requests.length = 0;
+		let openGate;
+		const gate = new Promise((resolve) => {
+			openGate = resolve;
+		});
+		const progress = [];
+		const { first, full } = new SPMMLoader().stream(`${base}/ktx2/manifest.json`, {
+			gate,
+			onProgress: (p) => progress.push(p),
+		});
+		const preview = await first;
+		expect(preview.tier).toBe("first");
+		expect(Object.keys(preview.textures).sort()).toEqual(["lobeTable", "lobes", "texels"]);
+		expect(preview.manifest.model).toMatchObject({ residual: "none", lpcaComponents: 0 });
+		await new Promise((resolve) => setTimeout(resolve, 50));
+		expect(requests.some((r) => /residual|lpca/.test(r))).toBe(false); // held by the gate
+		openGate();
+		const asset = await full;
+		expect(asset.tier).toBe("full");
+		expect(Object.keys(asset.textures).sort()).toEqual(["lobeTable", "lobes", "lpca", "residual", "texels"]);
+		expect(requests.filter((r) => /residual|lpca/.test(r)).length).toBe(2);
+		// One figure over both tiers' bytes, never down, ending at the whole material's.
+		const total = asset.manifest.files
+			.filter((f) => f.path !== "preview.png")
+			.reduce((a, f) => a + f.bytes, 0);
+		expect(new Set(progress.map((p) => p.total))).toEqual(new Set([total]));
+		for (let i = 1; i < progress.length; i++)
+			expect(progress[i].loaded).toBeGreaterThan(progress[i - 1].loaded);
+		expect(progress.at(-1).loaded).toBe(total);
+		expect(asset.fetchedBytes).toBeGreaterThan(preview.fetchedBytes);
+		preview.dispose();
+		asset.dispose();
+	});
+
+	it("gives one tier for tiers: false, and a failed residual rejects only the full tier", async () => {
+		const { first, full } = new SPMMLoader().stream(`${base}/png/manifest.json`, { tiers: false });
+		expect(await first).toBe(await full);
+		(await full).dispose();
+		// A residual that is not there: the first tier still comes, the full one names the file.
+		const broken = new SPMMLoader().stream(`${base}/broken-residual/manifest.json`);
+		(await broken.first).dispose();
+		await expect(broken.full).rejects.toThrow(/residual\.ktx2: HTTP 404/);
 	});
 
 	const cases = [
