@@ -1,4 +1,5 @@
 import { defineConfig } from "vite";
+import { contentHashedAssets } from "./scripts/build/hashAssetNames.js";
 
 // The built pages run under a strict Content-Security-Policy: scripts and styles from
 // the site only, no eval, no inline script or style; data: and blob: only for images and
@@ -39,7 +40,8 @@ export default defineConfig({
 		// render (docs/render.md). rolldownOptions is Vite 8's name for rollupOptions.
 		rolldownOptions: { input: { main: "index.html", embed: "embed.html", render: "render.html" } },
 	},
-	plugins: [strictCsp],
+	// The materials' and models' files get content-hashed names (docs/deploy.md: cached for a year).
+	plugins: [strictCsp, contentHashedAssets()],
 	test: {
 		projects: [
 			{
