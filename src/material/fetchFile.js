@@ -55,6 +55,10 @@ export async function fetchBytes(
 			`${name}: HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ""}`,
 		);
 	}
+	// A compressed response's Content-Length counts the bytes on the wire, not the body read here
+	// (docs/deploy.md: hosts gzip the models and atlases too): then the size is not known before.
+	const encoding = response.headers.get("content-encoding");
+	const compressed = Boolean(encoding && encoding !== "identity");
 	const declared = Number(response.headers.get("content-length") ?? 0);
 	const tooLarge = () => new Error(`${name}: larger than ${maxBytes} bytes`);
 	if (declared > maxBytes) throw tooLarge();
@@ -81,7 +85,7 @@ export async function fetchBytes(
 				await reader.cancel();
 				throw tooLarge();
 			}
-			onProgress?.(loaded, declared || loaded);
+			onProgress?.(loaded, compressed ? loaded : declared || loaded);
 		}
 		const out = new Uint8Array(loaded);
 		let offset = 0;

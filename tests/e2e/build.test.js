@@ -7,7 +7,8 @@ import { launchBrowser } from "./browser.js";
 
 // The static build: `vite build` output served from a sub-path of a plain static
 // server renders the demo, requests nothing outside its own folder, and runs under the strict
-// Content-Security-Policy that the build adds (vite.config.js), with no console error.
+// Content-Security-Policy that the build adds (vite.config.js), with no console error; its data
+// files have content-hashed names.
 const DIST = "tests/e2e/__output__/dist";
 const PREFIX = "/some/deep/sub-path/";
 const TYPES = {
@@ -76,6 +77,12 @@ describe("the static build", () => {
 		);
 		expect(outside).toEqual([]);
 		expect(requests.some((url) => url.endsWith(".ktx2"))).toBe(true);
+		// Content-hashed names (scripts/build/hashAssetNames.js, docs/deploy.md): every material file
+		// and model the page fetched carries 16 hex digits of its SHA-256; entry points keep theirs.
+		const data = requests.filter((url) => /\.(ktx2|glb)$|\/directions[^/]*\.json$/.test(url));
+		expect(data.length).toBeGreaterThan(10);
+		for (const url of data) expect(url).toMatch(/\.[0-9a-f]{16}\.(ktx2|glb|json)$/);
+		expect(requests.filter((url) => url.endsWith("/manifest.json")).length).toBe(5);
 		expect(problems).toEqual([]);
 		await page.close();
 	});

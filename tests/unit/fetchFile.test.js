@@ -1,4 +1,5 @@
 import { createServer } from "node:http";
+import { gzipSync } from "node:zlib";
 import { afterAll, afterEach, beforeAll, describe, expect, it, vi } from "vitest";
 import { fetchBytes, fetchJSON, parseJSON, urlName } from "../../src/material/fetchFile.js";
 
@@ -18,6 +19,11 @@ const routes = {
 		res.writeHead(200);
 		res.write(BODY.subarray(0, 100));
 		setTimeout(() => res.end(BODY.subarray(100)), 10);
+	},
+	// Gzipped, as a host serves models and atlases (docs/deploy.md): Content-Length counts the wire.
+	"/gzipped.json": (res) => {
+		const body = gzipSync(BODY);
+		res.writeHead(200, { "content-length": body.length, "content-encoding": "gzip" }).end(body);
 	},
 	"/missing.json": (res) => res.writeHead(404, "Not Found").end(),
 	"/broken.json": (res) => res.writeHead(500, "Disk On Fire").end(),
@@ -131,5 +137,16 @@ describe("urlName", () => {
 		expect(urlName(`${base}/scenes/demo.json?v=2`)).toBe("/scenes/demo.json?v=2");
 		expect(urlName("materials/x/manifest.json")).toBe("/materials/x/manifest.json");
 		expect(urlName("https://cdn.example.com/m.json")).toBe("https://cdn.example.com/m.json");
+	});
+});
+
+describe("fetchBytes of a compressed response", () => {
+	it("reads the whole body and never reports more loaded than total", async () => {
+		const progress = [];
+		const buffer = await fetchBytes(`${base}/gzipped.json`, { onProgress: (l, t) => progress.push([l, t]) });
+		expect(Buffer.from(buffer).equals(BODY)).toBe(true);
+		expect(progress.length).toBeGreaterThan(0);
+		for (const [loaded, total] of progress) expect(loaded).toBeLessThanOrEqual(total);
+		expect(progress.at(-1)).toEqual([BODY.length, BODY.length]);
 	});
 });
