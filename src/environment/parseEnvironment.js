@@ -1,5 +1,4 @@
 import { FloatType } from "three";
-import { EXRLoader } from "three/examples/jsm/loaders/EXRLoader.js";
 import { HDRLoader } from "three/examples/jsm/loaders/HDRLoader.js";
 
 // Equirectangular HDR environments (issue 15): Radiance RGBE `.hdr` and OpenEXR `.exr`, decoded
@@ -33,8 +32,30 @@ const MAX_RADIANCE_HEADER = 64 * 1024;
 const RADIANCE_MAGIC = ["#?RADIANCE", "#?RGBE"];
 const EXR_MAGIC = [0x76, 0x2f, 0x31, 0x01];
 
+/** three's EXRLoader, once loadExrDecoder has fetched it. */
+let EXRLoader = null;
+
 /**
- * Parse an equirectangular environment file.
+ * Fetches three's EXR decoder (EXRLoader and its inflate; about 12 kB of gzipped JavaScript),
+ * which the viewer's bundle leaves out: a page pays for it only when it shows an .exr (issue 16).
+ */
+export async function loadExrDecoder() {
+	EXRLoader ??= (await import("three/examples/jsm/loaders/EXRLoader.js")).EXRLoader;
+}
+
+/**
+ * Makes parseEnvironment ready for `bytes`: loads the EXR decoder when they are an EXR file
+ * (nothing to do for a Radiance file).
+ * @param {ArrayBuffer | Uint8Array} bytes
+ */
+export async function prepareEnvironment(bytes) {
+	const view = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
+	if (EXR_MAGIC.every((b, i) => view[i] === b)) await loadExrDecoder();
+}
+
+/**
+ * Parse an equirectangular environment file (an EXR only after prepareEnvironment or
+ * loadExrDecoder).
  *
  * @param {ArrayBuffer | Uint8Array} bytes the whole file
  * @param {string} where the file's name or URL, for messages
@@ -185,6 +206,7 @@ function checkRadiancePixels(view, start, width, height, where) {
 function parseExr(view, buffer, where) {
 	const { width, height } = exrDataWindow(view, where);
 	checkSize(width, height, where);
+	if (!EXRLoader) throw new Error(`${where}: the EXR decoder is not loaded (await prepareEnvironment first)`);
 	const texData = quietly(() => new EXRLoader().setDataType(FloatType).parse(buffer), "EXR", where);
 	const map = decoded(texData, width, height, "EXR", where);
 	flipRows(map.data, width, height); // EXRLoader's rows are bottom-up (see the top of this file)

@@ -1,6 +1,4 @@
-import { decode as decodePNG } from "fast-png";
 import { read as readKTX2 } from "three/examples/jsm/libs/ktx-parse.module.js";
-import { ZSTDDecoder } from "three/examples/jsm/libs/zstddec.module.js";
 import { MAX_TEXTURE_BYTES, MAX_ZSTD_RATIO, ZSTD_RATIO_FLOOR } from "./limits.js";
 import { TEXTURE_FORMATS } from "./textureFormats.js";
 
@@ -33,7 +31,9 @@ export async function decodeTexture(spec, buffer, where = spec.file) {
 		);
 	}
 	const decoded =
-		spec.container === "ktx2" ? await decodeKTX2(spec, buffer, where) : decodePNG16(spec, buffer, where);
+		spec.container === "ktx2"
+			? await decodeKTX2(spec, buffer, where)
+			: await decodePNG16(spec, buffer, where);
 	const expected = spec.width * spec.height * Math.max(spec.layers, 1) * format.channels;
 	if (decoded.width !== spec.width || decoded.height !== spec.height || decoded.layers !== spec.layers) {
 		throw new Error(
@@ -108,8 +108,12 @@ async function decodeKTX2(spec, buffer, where) {
 			);
 		}
 		if (!zstd) {
-			zstd = new ZSTDDecoder();
-			await zstd.init();
+			// Fetched only when a material is zstd-supercompressed (issue 16: a page pays only for what
+			// it uses; the decoder is 17 kB of gzipped JavaScript and WebAssembly).
+			const { ZSTDDecoder } = await import("three/examples/jsm/libs/zstddec.module.js");
+			const decoder = new ZSTDDecoder();
+			await decoder.init();
+			zstd ??= decoder;
 		}
 		let decoded;
 		try {
@@ -148,7 +152,10 @@ function pngSize(buffer) {
 	return { width: view.getUint32(16), height: view.getUint32(20) };
 }
 
-function decodePNG16(spec, buffer, where) {
+async function decodePNG16(spec, buffer, where) {
+	// fast-png is fetched only for materials packed as PNG (issue 16: a page pays only for what it
+	// uses; the demo's are KTX2).
+	const { decode: decodePNG } = await import("fast-png");
 	// A header claiming more pixels than the entry needs is refused before fast-png allocates
 	// them; other differences are named after decoding, as for KTX2.
 	const size = pngSize(buffer);

@@ -1,4 +1,4 @@
-import { parseEnvironment } from "../environment/parseEnvironment.js";
+import { parseEnvironment, prepareEnvironment } from "../environment/parseEnvironment.js";
 import studioUrl from "../environment/studio.hdr?url";
 import { fetchBytes, urlName } from "../material/fetchFile.js";
 
@@ -22,6 +22,7 @@ export async function loadEnvironment(url, { signal, where = urlName(url), onPro
 		url === STUDIO_ENVIRONMENT_URL && url.startsWith("data:")
 			? studioBytes(url) // the package build inlines it (npm run build:element)
 			: await fetchBytes(url, { signal, onProgress, maxBytes: MAX_ENVIRONMENT_BYTES });
+	await prepareEnvironment(bytes); // the EXR decoder, for an .exr
 	const start = performance.now();
 	const map = parseEnvironment(bytes, where);
 	map.parseMs = performance.now() - start;

@@ -9,7 +9,7 @@ import {
 	WebGLRenderTarget,
 } from "three";
 import { environmentTexture } from "../../src/environment/environmentTexture.js";
-import { parseEnvironment } from "../../src/environment/parseEnvironment.js";
+import { parseEnvironment, prepareEnvironment } from "../../src/environment/parseEnvironment.js";
 
 // Environment probe harness page (issue 15): the browser tests call
 // window.lookAround(base64, name, directions, via), which parses the file, makes its texture,
@@ -22,8 +22,9 @@ renderer.toneMapping = NoToneMapping;
 const target = new WebGLRenderTarget(SIZE, SIZE, { type: FloatType });
 const pixels = new Float32Array(SIZE * SIZE * 4);
 
-window.lookAround = (base64, name, directions, via) => {
+window.lookAround = async (base64, name, directions, via) => {
 	const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+	await prepareEnvironment(bytes);
 	const map = parseEnvironment(bytes, name);
 	const texture = environmentTexture(map);
 	const scene = new Scene();

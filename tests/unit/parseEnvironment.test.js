@@ -15,6 +15,7 @@ import { EXRLoader } from "three/examples/jsm/loaders/EXRLoader.js";
 import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, it, vi } from "vitest";
 import { environmentTexture } from "../../src/environment/environmentTexture.js";
 import {
+	loadExrDecoder,
 	MAX_ENVIRONMENT_HEIGHT,
 	MAX_ENVIRONMENT_WIDTH,
 	MIN_ENVIRONMENT_HEIGHT,
@@ -79,7 +80,8 @@ let pattern; // Float32Array 32 × 64 × 3, rows from the top, as OpenImageIO wr
 const read = (name) => new Uint8Array(readFileSync(join(dir, name)));
 const ascii = (text) => new TextEncoder().encode(text);
 
-beforeAll(() => {
+beforeAll(async () => {
+	await loadExrDecoder(); // the viewer fetches it on demand (prepareEnvironment); here, once
 	dir = mkdtempSync(join(tmpdir(), "spmm-env-"));
 	execFileSync(".venv/bin/python", ["-c", MAKE, dir], {
 		env: { ...process.env, PYTHONPATH: "tools" },
