@@ -1,3 +1,4 @@
+import { UNLIMITED } from "../../src/viewer/cameraMath.js";
 import { Viewer } from "../../src/viewer/Viewer.js";
 import { median } from "../filtering/imageMetrics.js";
 import { planeGlb } from "./planeGlb.js";
@@ -18,6 +19,7 @@ let views;
 function setView(name) {
 	const view = views.find((v) => v.name === name);
 	if (!view) throw new Error(`no view ${name}; there are ${views.map((v) => v.name).join(", ")}`);
+	viewer.setCameraLimits(UNLIMITED); // grazing views go below a shopper's lowest angle
 	viewer.setCamera(view.camera);
 	return view;
 }

@@ -1,3 +1,4 @@
+import { UNLIMITED } from "../../src/viewer/cameraMath.js";
 import { loadEnvironment, STUDIO_ENVIRONMENT_URL } from "../../src/viewer/loadEnvironment.js";
 import { Viewer } from "../../src/viewer/Viewer.js";
 import { coverageMask, displayImage, median, psnr } from "../filtering/imageMetrics.js";
@@ -32,6 +33,7 @@ async function sceneDocument(name) {
 window.benchLoad = async ({ scene, width, height }) => {
 	viewer?.dispose();
 	viewer = new Viewer(canvas, { width, height, pixelRatio: 1 });
+	viewer.setCameraLimits(UNLIMITED); // the committed figures' cameras, exactly
 	const document = await sceneDocument(scene);
 	await viewer.loadScene(
 		{ ...document, environment: {}, background: "#000000", shadow: { intensity: 0 } },

@@ -1,3 +1,4 @@
+import { UNLIMITED } from "../../src/viewer/cameraMath.js";
 import { Viewer } from "../../src/viewer/Viewer.js";
 import { BILINEAR_KNOBS, REFERENCE_KNOBS, SETTINGS } from "./filteringSettings.js";
 import { filteringViews, orbit } from "./filteringViews.js";
@@ -28,6 +29,7 @@ function renderMean(camera, knobs, samples) {
 
 window.benchLoad = async ({ width, height }) => {
 	viewer = new Viewer(canvas, { width, height, pixelRatio: 1 });
+	viewer.setCameraLimits(UNLIMITED); // the close-ups and far views go past a shopper's limits
 	await viewer.loadScene(await (await fetch("/scenes/demo.json")).json(), {
 		baseUrl: new URL("/scenes/demo.json", location.href).href,
 	});

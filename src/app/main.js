@@ -1,28 +1,24 @@
-import { CANVAS_MAX_SIZE, CANVAS_MIN_SIZE } from "../material/constants.js";
-import { fetchJSON, urlName } from "../material/fetchFile.js";
-import { MAX_SCENE_BYTES } from "../material/limits.js";
-import { followCanvas } from "../viewer/followCanvas.js";
-import { MAX_SAMPLES } from "../viewer/Viewer.js";
-import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
+import { defineSpmmViewer } from "../element/SpmmViewerElement.js";
+import { appParams } from "./appParams.js";
 import { controlPanel } from "./controlPanel.js";
+import { el } from "./panel/panelElements.js";
+import { swatchRows } from "./swatchRows.js";
+import { viewControls } from "./viewControls.js";
 
-// Entry of index.html: the built-in demo scene, or the scene given by the `scene` URL parameter
-// (a URL of the same origin). URL parameters width and height (CSS pixels) fix the canvas size, as
-// the screenshot tests do; otherwise it fills the window and follows its resizes. The drawing
-// buffer is the CSS size times the device pixel ratio (docs/rendering.md). samples=N sets the
-// samples per pixel of the accumulation (over the scene's), as tests do to stay quick; panel=0
-// hides the control panel. Text from URLs, scene files and errors is only ever set as textContent,
-// never as HTML.
-const params = new URLSearchParams(location.search);
-const canvas = document.getElementById("viewer");
+// Entry of index.html (docs/app.md): a shopper's page on <spmm-viewer> (issue 16: one viewer,
+// not three). The element makes the Viewer and follows its box and the device pixel ratio; this
+// page gives it its scene (the `scene` URL parameter, same origin only, else the demo) and puts
+// the shopper's controls over it: swatches for the slots with alternatives, "Reset view",
+// "Fullscreen", and "Settings" for the developer panel (closed; `panel=1` open, `panel=0` none).
+// URL parameters width and height fix the viewer's CSS size, as the screenshot tests do;
+// samples=N sets the samples per pixel over the scene's. The page's state is body[data-state]
+// ("loading" | "ready" | "error"); #status, a live region, changes only at those milestones.
+// Text from URLs, scene files and errors is only ever set as textContent, never as HTML.
+const params = appParams(location.search, location.href, `${import.meta.env.BASE_URL}scenes/demo.json`);
+const element = document.getElementById("viewer");
 const status = document.getElementById("status");
 const errorPanel = document.getElementById("error");
 const progressBar = document.getElementById("progress");
-
-function integerParam(name, min, max) {
-	const value = Number.parseInt(params.get(name) ?? "", 10);
-	return Number.isFinite(value) && value >= min && value <= max ? value : undefined;
-}
 
 function setState(state, text) {
 	document.body.dataset.state = state;
@@ -30,56 +26,37 @@ function setState(state, text) {
 	progressBar.hidden = state !== "loading";
 }
 
-export function showError(message) {
+function showError(message) {
 	errorPanel.hidden = false;
 	errorPanel.textContent = message;
 }
 
-function sceneUrl() {
-	const fallback = new URL(`${import.meta.env.BASE_URL}scenes/demo.json`, location.href);
-	const given = params.get("scene");
-	if (!given) return fallback;
-	const url = new URL(given, location.href);
-	if (url.origin !== location.origin) {
-		showError(`scene ${given}: only scenes of this site can be loaded by URL parameter; showing the demo`);
-		return fallback;
-	}
-	return url;
-}
+element.style.width = params.width ? `${params.width}px` : "100vw";
+element.style.height = params.height ? `${params.height}px` : "100vh";
+if (params.refused) showError(params.refused);
 
-const fixed = {
-	width: integerParam("width", CANVAS_MIN_SIZE, CANVAS_MAX_SIZE),
-	height: integerParam("height", CANVAS_MIN_SIZE, CANVAS_MAX_SIZE),
-};
-canvas.style.width = fixed.width ? `${fixed.width}px` : "100vw";
-canvas.style.height = fixed.height ? `${fixed.height}px` : "100vh";
-const samples = integerParam("samples", 1, MAX_SAMPLES);
-
-let viewer;
-try {
-	viewer = viewerOnCanvas(canvas);
-} catch (error) {
-	// Without WebGL2 (error.code "no-webgl") the page says so, and loads nothing (issue 16).
-	setState("error", "The 3D viewer cannot start in this browser.");
-	showError(error.message);
-}
-if (viewer) start(viewer);
+// Every error of the element: without WebGL2 (code "no-webgl") it never had a viewer; a scene that
+// does not load (its file, a model, a material, a field; the panel's loads too) ends in the error
+// state, its message shown. A failed load cancels its downloads: no progress follows its error.
+element.addEventListener("error", ({ detail }) => {
+	const noWebgl = detail.code === "no-webgl";
+	setState(
+		"error",
+		noWebgl ? "The 3D viewer cannot start in this browser." : "The scene could not be loaded.",
+	);
+	showError(detail.message);
+});
+setState("loading", "Loading…");
+defineSpmmViewer(); // upgrades the element: its Viewer, or the error above
+if (element.viewer) start(element.viewer);
 
 function start(viewer) {
 	window.spmmViewer = viewer;
-	// The canvas's CSS box and the device pixel ratio, followed; a scene's canvas size gives way to them.
-	followCanvas(viewer, canvas);
-	// The bar shows the whole load's one monotonic figure; the status (a live region a screen reader
-	// announces) changes only at milestones: loading, ready, an error (issue 16).
+	// The bar shows a scene load's one monotonic figure; a swatch's load shows on the swatch.
 	viewer.addEventListener("progress", ({ detail }) => {
+		if (!viewer.sceneLoad) return;
 		if (document.body.dataset.state !== "loading") setState("loading", "Loading…");
 		progressBar.value = detail.totalProgress;
-	});
-	// Every failed scene load (this page's, or the panel's) ends in the error state: a failed load
-	// cancels its downloads still in flight, so no progress event follows its error event.
-	viewer.addEventListener("error", ({ detail }) => {
-		setState("error", "The scene could not be loaded.");
-		showError(detail.message);
 	});
 	viewer.addEventListener("loaded", () => {
 		viewer.addEventListener("render", () => setState("ready", viewer.name ?? "ready"), { once: true });
@@ -87,18 +64,52 @@ function start(viewer) {
 	viewer.addEventListener("contextlost", () => setState("loading", "Graphics context lost; restoring…"));
 	viewer.addEventListener("contextrestored", () => setState("ready", "Graphics context restored"));
 
-	setState("loading", "Loading…");
-	const url = sceneUrl();
-	fetchJSON(url, { maxBytes: MAX_SCENE_BYTES })
-		.then((scene) => viewer.loadScene(scene, { baseUrl: url.href, where: urlName(url) }))
-		.then(() => {
-			if (samples) viewer.setSamples(samples); // before the first frame: loadScene's is the next one
-			if (params.get("panel") !== "0") controlPanel(viewer, { onError: showError });
-			viewer.requestRender();
-		})
-		.catch((error) => {
-			setState("error", "The scene could not be loaded.");
-			showError(error.message);
-			console.error(error);
-		});
+	// The scene's own view, for "Reset view": the camera as the scene set it (or framed it), taken
+	// when the first frame with its materials is due ("preview" when streaming, else "loaded").
+	let home = null;
+	let previewed = false; // this load's view is taken (at its "preview")
+	const takeHome = () => {
+		home = {
+			position: viewer.camera.position.toArray(),
+			target: viewer.controls.target.toArray(),
+			fovDeg: viewer.camera.fov,
+		};
+	};
+	const swatches = swatchRows(viewer, { onError: showError, onChange: () => panel?.refresh() });
+	let panel = null;
+	let built = false;
+	const build = () => {
+		if (built) return;
+		built = true;
+		if (params.samples) viewer.setSamples(params.samples); // before the first frame: it is the next one
+		let aside = null;
+		if (params.panel !== "none") {
+			aside = el("aside", { id: "panel", ariaLabel: "Viewer controls" });
+			panel = controlPanel(viewer, { container: aside, onError: showError });
+		}
+		const controls = viewControls(viewer, { home: () => home, panel: aside, open: params.panel === "open" });
+		document.body.append(controls.node, swatches.node, ...(aside ? [aside] : []));
+	};
+	const shown = () => {
+		build();
+		swatches.render();
+	};
+	viewer.addEventListener("preview", () => {
+		previewed = true;
+		// A page that fills a window of any shape shows the whole product (issue 16: the demo's
+		// camera cut the shoe off on a phone); a fixed size (screenshots) keeps the scene's camera.
+		if (!params.width && !params.height) viewer.fitModelsInView();
+		takeHome();
+		shown();
+	});
+	viewer.addEventListener("loaded", () => {
+		if (!previewed) takeHome();
+		previewed = false;
+		shown();
+		panel?.refresh(); // every material now has its whole tier, which the knobs are bounded by
+	});
+	viewer.addEventListener("error", () => {
+		previewed = false; // a load that failed after its preview: the next one takes its own view
+	});
+	element.setAttribute("src", params.scene.href);
 }

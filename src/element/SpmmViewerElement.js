@@ -1,6 +1,15 @@
 import { MathUtils, Spherical, Vector3 } from "three";
+import { fetchJSON, urlName } from "../material/fetchFile.js";
+import { MAX_SCENE_BYTES } from "../material/limits.js";
 import { followCanvas } from "../viewer/followCanvas.js";
 import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
+import {
+	applyCameraAttributes,
+	CAMERA_ATTRIBUTES,
+	InteractionPrompt,
+	ORBIT_CHANGE_MS,
+} from "./cameraAttributes.js";
+import { watchTaps } from "./watchTaps.js";
 
 // <spmm-viewer> (issue 16): the viewer as a custom element a product page uses without an iframe.
 // Attributes follow model-viewer's where the meaning is the same (docs/element.md):
@@ -13,10 +22,16 @@ import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
 //   quality             a preset: full, balanced, fast, lobes
 //   loading             "eager" (default) or "lazy": load when the element first comes into view
 //   poster              an image shown until the first frame with the real materials
+//   reveal              "auto" (default): that frame shows at once; "manual": the canvas stays hidden
+//                       behind the poster until dismissPoster()
+//   camera-controls, min-/max-camera-orbit, auto-rotate, auto-rotate-delay, rotation-per-second,
+//   interaction-prompt  the camera's (src/element/cameraAttributes.js; docs/camera.md)
 //
 // Events: "progress" ({totalProgress}: monotonic, 0 … 1), "load", "error" ({message, code?}),
-// "camera-change". Methods: toBlob({mimeType, width, height}), getCameraOrbit(), and `viewer`
-// (the Viewer, src/viewer/Viewer.js) for everything else.
+// "camera-change", "select" (a click or tap: viewer.pick's {model, slot, material, uv, materialUv,
+// point}, every field null on a miss). Methods: toBlob({mimeType, width, height}),
+// getCameraOrbit(), dismissPoster(), showPoster(), and `viewer` (the Viewer, src/viewer/Viewer.js)
+// for everything else. Without src nothing loads: a page drives `viewer` itself (embed.html).
 
 const STYLE = `
 :host { display: block; position: relative; width: 300px; height: 150px; contain: strict; }
@@ -26,6 +41,16 @@ canvas { display: block; width: 100%; height: 100%; touch-action: none; outline:
 .message { position: absolute; left: 8px; right: 8px; bottom: 8px; font: 13px/1.4 system-ui, sans-serif;
   color: #f0f0f0; background: rgb(20 22 26 / 80%); padding: 6px 10px; border-radius: 4px; }
 `;
+
+let sheet = null;
+/** STYLE as one constructed sheet, shared by every element (made on first use: not at import). */
+function elementSheet() {
+	if (!sheet) {
+		sheet = new CSSStyleSheet();
+		sheet.replaceSync(STYLE);
+	}
+	return sheet;
+}
 
 const ATTRIBUTES = [
 	"src",
@@ -38,6 +63,8 @@ const ATTRIBUTES = [
 	"quality",
 	"loading",
 	"poster",
+	"reveal",
+	...CAMERA_ATTRIBUTES,
 ];
 
 /** "30deg 75deg 0.4m" (or rad, mm, cm; "auto" keeps the current value) → {theta, phi, radius}. */
@@ -81,14 +108,20 @@ export class SpmmViewerElement extends HTMLElement {
 
 	constructor() {
 		super();
-		const root = this.attachShadow({ mode: "open" });
-		root.innerHTML = `<style>${STYLE}</style><canvas part="canvas" tabindex="0"></canvas><img class="poster" part="poster" alt="" hidden><div class="message" part="message" role="status" hidden></div>`;
+		// delegatesFocus: focusing the element focuses its canvas, whose keys the camera reads.
+		const root = this.attachShadow({ mode: "open", delegatesFocus: true });
+		// An adopted sheet, not a <style>: the built pages' CSP (style-src 'self', vite.config.js)
+		// refuses inline style elements, shadow roots' too.
+		root.adoptedStyleSheets = [elementSheet()];
+		root.innerHTML = `<canvas part="canvas" tabindex="0"></canvas><img class="poster" part="poster" alt="" hidden><div class="message" part="message" role="status" hidden></div>`;
 		this.canvas = root.querySelector("canvas");
 		this.posterImage = root.querySelector(".poster");
 		this.message = root.querySelector(".message");
 		this.viewer = null;
 		this.loaded = false;
 		this.loadedSrc = null;
+		this.framed = false; // the first frame with a scene's materials has been drawn
+		this.posterCall = null; // reveal: "dismissed" or "shown", the last of dismissPoster / showPoster
 	}
 
 	connectedCallback() {
@@ -96,7 +129,8 @@ export class SpmmViewerElement extends HTMLElement {
 		try {
 			this.viewer = viewerOnCanvas(this.canvas, this.getBoundingClientRect());
 		} catch (error) {
-			this.#fail(error); // no WebGL2: the poster stays, with the message
+			this.#updatePoster(); // no WebGL2: the poster stays, with the message
+			this.#fail(error);
 			return;
 		}
 		this.stopFollowing = followCanvas(this.viewer, this.canvas);
@@ -109,9 +143,14 @@ export class SpmmViewerElement extends HTMLElement {
 			this.#emit("error", { message: detail.message });
 		});
 		viewer.controls.addEventListener("change", () =>
-			this.#emit("camera-change", { source: "user-interaction" }),
+			this.#emit("camera-change", { source: viewer.cameraRig.source }),
 		);
-		this.#showPoster();
+		// The user moves the camera only with camera-controls (model-viewer's); the hint says how.
+		this.interactionPrompt = new InteractionPrompt(this, viewer.controls);
+		applyCameraAttributes(this, viewer, ["camera-controls"]);
+		// A click or tap, not a drag: what is under it (src/viewer/pickModel.js), misses too.
+		this.stopTaps = watchTaps(this.canvas, (x, y) => this.#emit("select", viewer.pick(x, y)));
+		this.#updatePoster();
 		if (this.getAttribute("loading") === "lazy") {
 			this.observer = new IntersectionObserver((entries) => {
 				if (!entries.some((e) => e.isIntersecting)) return;
@@ -135,7 +174,7 @@ export class SpmmViewerElement extends HTMLElement {
 			if (!this.observer && this.loadedSrc !== this.getAttribute("src")) this.#load();
 			return;
 		}
-		if (name === "poster") this.#showPoster();
+		if (name === "poster" || name === "reveal") this.#updatePoster();
 		else if (this.loaded) this.#applyAttributes([name]);
 	}
 
@@ -144,6 +183,26 @@ export class SpmmViewerElement extends HTMLElement {
 		const offset = this.viewer.camera.position.clone().sub(this.viewer.controls.target);
 		const s = new Spherical().setFromVector3(offset);
 		return { theta: s.theta, phi: s.phi, radius: s.radius };
+	}
+
+	/**
+	 * Reveals the scene in place of the poster (reveal="manual"), as soon as its first frame is
+	 * drawn; a lazy element waiting to come into view starts loading (as model-viewer's).
+	 */
+	dismissPoster() {
+		this.posterCall = "dismissed";
+		if (this.observer) {
+			this.observer.disconnect();
+			this.observer = null;
+			this.#load();
+		}
+		this.#updatePoster();
+	}
+
+	/** Hides the scene behind the poster again, until dismissPoster() (whatever reveal says). */
+	showPoster() {
+		this.posterCall = "shown";
+		this.#updatePoster();
 	}
 
 	/** A Blob of the converged picture ({mimeType: "image/png", width, height} of the element's size). */
@@ -160,22 +219,36 @@ export class SpmmViewerElement extends HTMLElement {
 		this.loaded = false;
 		try {
 			const url = new URL(src, document.baseURI);
-			const response = await fetch(url);
-			if (!response.ok) throw new Error(`${src}: HTTP ${response.status}`);
-			let scene;
-			try {
-				scene = await response.json();
-			} catch (error) {
-				throw new Error(`${src}: not JSON (${error.message})`);
-			}
+			// The viewer's one fetch (src/material/fetchFile.js): its errors name the file, its size is bounded.
+			const scene = await fetchJSON(url, { maxBytes: MAX_SCENE_BYTES });
 			if (this.loadedSrc !== src) return; // another src since
-			await this.viewer.loadScene(scene, { baseUrl: url.href, where: src });
-			this.#applyAttributes(ATTRIBUTES);
+			// Every slot shows its material's first tier (streaming: src/material/firstTier.js): the
+			// attributes apply and, at that first real frame, the poster goes. `load` fires at the
+			// first frame with every material whole (issue 16).
+			const preview = () => {
+				if (this.loadedSrc !== src) return;
+				this.#applyAttributes(ATTRIBUTES);
+				this.viewer.addEventListener(
+					"render",
+					() => {
+						this.framed = true;
+						this.#updatePoster();
+					},
+					{ once: true },
+				);
+			};
+			this.viewer.addEventListener("preview", preview, { once: true });
+			try {
+				await this.viewer.loadScene(scene, { baseUrl: url.href, where: urlName(url) });
+			} finally {
+				this.viewer.removeEventListener("preview", preview);
+			}
 			this.loaded = true;
 			this.viewer.addEventListener(
 				"render",
 				() => {
-					this.posterImage.hidden = true;
+					this.framed = true;
+					this.#updatePoster();
 					this.#emit("load", { url: url.href });
 				},
 				{ once: true },
@@ -201,27 +274,41 @@ export class SpmmViewerElement extends HTMLElement {
 					image === "none" ? null : image === "neutral" ? {} : { url: new URL(image, document.baseURI).href };
 				viewer.setEnvironment(environment).catch(() => {}); // its error event is the element's
 			}
-			if (has("field-of-view"))
-				viewer.setCamera({ fovDeg: Number.parseFloat(this.getAttribute("field-of-view")) });
-			if (has("camera-target")) viewer.setCamera({ target: parseTarget(this.getAttribute("camera-target")) });
+			applyCameraAttributes(this, viewer, names); // the limits before the camera they clamp
+			const camera = {};
+			if (has("field-of-view")) camera.fovDeg = Number.parseFloat(this.getAttribute("field-of-view"));
+			if (has("camera-target")) camera.target = parseTarget(this.getAttribute("camera-target"));
 			if (has("camera-orbit")) {
-				const orbit = parseOrbit(this.getAttribute("camera-orbit"), this.getCameraOrbit());
+				const target = new Vector3().fromArray(camera.target ?? viewer.controls.target.toArray());
+				const now = new Spherical().setFromVector3(viewer.camera.position.clone().sub(target));
+				const orbit = parseOrbit(this.getAttribute("camera-orbit"), now); // "auto": as now, about the target
 				const offset = new Vector3().setFromSpherical(new Spherical(orbit.radius, orbit.phi, orbit.theta));
-				viewer.setCamera({ position: viewer.controls.target.clone().add(offset).toArray() });
+				camera.position = target.add(offset).toArray();
 			}
+			// One move; a change after load eases there, as model-viewer's camera interpolates.
+			if (Object.keys(camera).length)
+				viewer.setCamera({ ...camera, durationMs: this.loaded ? ORBIT_CHANGE_MS : 0 });
 		} catch (error) {
 			viewer.reportError(error);
 		}
 	}
 
-	#showPoster() {
+	/**
+	 * The poster over the canvas until the scene is revealed: at its first frame with reveal
+	 * "auto", at dismissPoster() with "manual"; showPoster() brings it back. While the scene waits
+	 * for dismissPoster() the canvas is hidden too (it goes on rendering: its box keeps its size).
+	 */
+	#updatePoster() {
 		const poster = this.getAttribute("poster");
-		if (poster && !this.loaded) {
-			this.posterImage.src = poster;
+		const manual = this.posterCall ? this.posterCall === "shown" : this.getAttribute("reveal") === "manual";
+		const revealed = this.framed && !manual;
+		if (poster && !revealed) {
+			if (this.posterImage.getAttribute("src") !== poster) this.posterImage.src = poster;
 			this.posterImage.hidden = false;
-		} else if (!poster) {
+		} else {
 			this.posterImage.hidden = true;
 		}
+		this.canvas.style.visibility = manual && !revealed ? "hidden" : "";
 	}
 
 	#fail(error) {

@@ -1,19 +1,19 @@
-import { followCanvas } from "../viewer/followCanvas.js";
+import { defineSpmmViewer } from "../element/SpmmViewerElement.js";
 import { createViewerApi } from "../viewer/viewerApi.js";
-import { viewerOnCanvas } from "../viewer/viewerOnCanvas.js";
 import { allowedOrigins } from "./allowedOrigins.js";
 import { createDispatcher } from "./createDispatcher.js";
 import { EVENTS, eventMessage, readyMessage } from "./protocolMessages.js";
 
-// Entry of embed.html, the viewer for iframes (docs/embedding.md): a Viewer filling the frame, driven
-// by postMessage commands from the allowed parent origins and, on this page, by window.spmm (the same
-// functions). Shows nothing until told, or the scene of the `scene` URL parameter (same origin only).
+// Entry of embed.html, the viewer for iframes (docs/embedding.md): a <spmm-viewer> without src filling
+// the frame (one viewer, not three: issue 16), whose Viewer is driven by postMessage commands from the
+// allowed parent origins and, on this page, by window.spmm (the same functions). Shows nothing until
+// told, or the scene of the `scene` URL parameter (same origin only).
 //
 // Scrolling: the wheel zooms only while the frame has focus (after a click or tab into it); before
 // that OrbitControls leaves wheel events alone, so they scroll the host page, and touch pans the page
 // too (embed.css). Dragging orbits either way. Text from messages is never put into the page.
 const params = new URLSearchParams(location.search);
-const canvas = document.getElementById("viewer");
+const element = document.getElementById("viewer");
 const hint = document.getElementById("hint");
 
 const meta = document.querySelector('meta[name="spmm-allowed-origins"]');
@@ -31,22 +31,29 @@ function toParent(message) {
 	for (const origin of origins) window.parent.postMessage(message, origin);
 }
 
-// The canvas fills the frame (embed.css); the viewer follows its box and the device pixel ratio,
-// and the frame's size wins over a scene's canvas size.
-let viewer;
-try {
-	viewer = viewerOnCanvas(canvas);
-} catch (error) {
+// The element fills the frame (embed.css); its viewer follows its box and the device pixel ratio,
+// and the frame's size wins over a scene's canvas size. Defining it upgrades the element at once:
+// its viewer is there after, or its error event has come (no WebGL2).
+let failure = null;
+const onFailure = (event) => {
+	failure = event.detail;
+};
+element.addEventListener("error", onFailure);
+defineSpmmViewer();
+element.removeEventListener("error", onFailure);
+if (element.viewer) {
+	start(element.viewer, element.canvas);
+} else {
 	// Without WebGL2 the parent gets one error event, {code: "no-webgl", message}, and no ready:
-	// there is no viewer to command (docs/embedding.md; issue 16).
-	hint.textContent = error.message;
-	hint.hidden = false;
-	toParent(eventMessage("error", { code: error.code ?? "failed", message: error.message }));
+	// there is no viewer to command (docs/embedding.md; issue 16). The element shows the message.
+	const { code = "failed", message = "embed.html: the viewer did not start" } = failure ?? {};
+	toParent(eventMessage("error", { code, message }));
 }
-if (viewer) start(viewer);
 
-function start(viewer) {
-	followCanvas(viewer, canvas);
+function start(viewer, canvas) {
+	canvas.setAttribute("aria-label", "Rendered material; click, then drag to orbit and scroll to zoom");
+	// OrbitControls sets touch-action: none on the canvas itself; embed.css decides it instead, by focus.
+	canvas.style.touchAction = "";
 
 	// --- wheel and touch only after focus -------------------------------------------------------------
 
@@ -95,7 +102,8 @@ function start(viewer) {
 		});
 	});
 	for (const name of EVENTS) {
-		viewer.addEventListener(name, (event) => toParent(eventMessage(name, event.detail ?? {})));
+		const source = name === "select" ? element : viewer; // a click or tap is the element's event
+		source.addEventListener(name, (event) => toParent(eventMessage(name, event.detail ?? {})));
 	}
 	toParent(readyMessage(dispatcher.commands));
 

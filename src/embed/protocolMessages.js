@@ -8,8 +8,18 @@ import { COMMANDS, validateArgs } from "./validateArgs.js";
 
 export const PROTOCOL = "spmm-viewer";
 export const PROTOCOL_VERSION = 1;
-/** The viewer's events, posted to the parent as event messages. */
-export const EVENTS = Object.freeze(["progress", "loaded", "error", "contextlost", "contextrestored"]);
+/**
+ * The viewer's events, posted to the parent as event messages; "select" is the element's (a click
+ * or tap on the view, issue 16), the others the Viewer's.
+ */
+export const EVENTS = Object.freeze([
+	"progress",
+	"loaded",
+	"error",
+	"contextlost",
+	"contextrestored",
+	"select",
+]);
 
 const MAX_ID_LENGTH = 128; // characters of a string request id
 const MAX_MESSAGE_LENGTH = 1000; // characters of an error message in a reply

@@ -34,6 +34,9 @@ export const COMMANDS = Object.freeze([
 	"getScene",
 ]);
 
+/** The longest animated camera move a command may ask for (ms). */
+export const MAX_MOVE_MS = 10_000;
+
 /** Largest model sent as bytes (64 MiB); a bigger one is refused before it is parsed. */
 export const MAX_BYTES = 64 * 1024 * 1024;
 
@@ -57,7 +60,14 @@ const SCHEMAS = {
 	loadModel: schemaPiece((s) => ({ ...s.properties.models.items, required: ["id"] })),
 	loadMaterial: schemaPiece(material),
 	assignMaterial: schemaPiece((s) => s.properties.assignments.items),
-	setCamera: schemaPiece((s) => s.properties.camera),
+	// A scene's camera, and durationMs: an animated move (src/viewer/CameraRig.js; issue 16).
+	setCamera: schemaPiece((s) => ({
+		...s.properties.camera,
+		properties: {
+			...s.properties.camera.properties,
+			durationMs: { type: "number", minimum: 0, maximum: MAX_MOVE_MS },
+		},
+	})),
 	setLights: schemaPiece((s) => only({ lights: s.properties.lights }, ["lights"])),
 	setQuality: schemaPiece((s) => only({ quality: s.properties.quality }, ["quality"])),
 	// The lighting fields of issue 15 (src/viewer/validateLighting.js), any of them.

@@ -1,3 +1,4 @@
+import { UNLIMITED } from "../viewer/cameraMath.js";
 import { Viewer } from "../viewer/Viewer.js";
 
 // Entry of render.html, the page scripts/render.mjs drives for headless rendering. It renders
@@ -73,6 +74,8 @@ async function spmmRender({ scene, baseUrl, where, width, height, samples }) {
 	const shaderErrors = [];
 	try {
 		viewer = new RenderViewer(canvas, { width, height });
+		// A render shows the scene's camera exactly, however near or low (the limits are for users).
+		viewer.setCameraLimits(UNLIMITED);
 		// Called instead of three's console.error, so a shader that fails to compile fails the run
 		// (exit 5) rather than giving a picture without the material.
 		viewer.renderer.debug.onShaderError = (gl, program, vertexShader, fragmentShader) => {

@@ -17,19 +17,30 @@ import {
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import constants from "../../schemas/constants.json" with { type: "json" };
-import { parseEnvironment } from "../environment/parseEnvironment.js";
+import { parseEnvironment, prepareEnvironment } from "../environment/parseEnvironment.js";
 import { DEFAULT_ENVIRONMENT_LIGHTS, MAX_LIGHTS } from "../material/constants.js";
 import { fetchBytes, urlName } from "../material/fetchFile.js";
 import { EDIT_NAMES, effectiveKnobs, KNOB_NAMES, PRESET_NAMES, pickEdits } from "../material/knobs.js";
 import { SPMMLoader } from "../material/SPMMLoader.js";
 import { SPMMMaterial } from "../material/SPMMMaterial.js";
 import { Accumulator } from "./Accumulator.js";
+import { CameraRig } from "./CameraRig.js";
 import { ContactShadow } from "./ContactShadow.js";
+import {
+	checkLimits,
+	clampOrbit,
+	LIMIT_NAMES,
+	limitsFromBox,
+	orbitOf,
+	resolveLimits,
+	UNLIMITED,
+} from "./cameraMath.js";
 import { EnvironmentLighting } from "./EnvironmentLighting.js";
 import { DEFAULT_FRAME_BUDGET_MS, governFrame, initialGovernor, MAX_RENDER_SCALE } from "./frameGovernor.js";
 import { jitter } from "./jitter.js";
 import { loadEnvironment, STUDIO_ENVIRONMENT_URL } from "./loadEnvironment.js";
 import { ProgressTracker } from "./ProgressTracker.js";
+import { pickModel } from "./pickModel.js";
 import { TONE_MAPPINGS } from "./toneMappings.js";
 import { upgradeMaterial, upgradeScene } from "./upgradeScene.js";
 import { validateLighting } from "./validateLighting.js";
@@ -153,13 +164,18 @@ export class Viewer extends EventTarget {
 		this.controls.listenToKeyEvents(canvas); // arrow keys pan when the canvas has focus
 		canvas.addEventListener("keydown", (event) => this.#keyZoom(event)); // + and − zoom (issue 16)
 		this.controls.addEventListener("change", () => this.requestRender());
-		// Orbit, pan and wheel zoom are interactions; a wheel zoom's ticks each start and end at
-		// once, so the end counts after a short tail.
-		this.controls.addEventListener("start", () => this.setInteracting(true));
-		this.controls.addEventListener("end", () => {
-			clearTimeout(this.interactionTimer);
-			this.interactionTimer = setTimeout(() => this.setInteracting(false), INTERACTION_TAIL_MS);
+		// Damping, animated moves and auto-rotation (issue 16; src/viewer/CameraRig.js). Orbit, pan,
+		// wheel zoom, their damped glide, moves and auto-rotation are interactions; a wheel zoom's
+		// ticks each start and end at once, so the end counts after a short tail.
+		this.cameraRig = new CameraRig(this.controls, {
+			requestRender: () => this.requestRender(),
+			onMotion: (moving) => {
+				clearTimeout(this.interactionTimer);
+				if (moving) this.setInteracting(true);
+				else this.interactionTimer = setTimeout(() => this.setInteracting(false), INTERACTION_TAIL_MS);
+			},
 		});
+		this.cameraLimits = {}; // setCameraLimits's own limits, over those from the models' box
 		this.models = new Map(); // id → {url, root, slots: Map(slot → meshes)}
 		this.materials = new Map(); // id → {url, asset, knobs, edits, instances: Map(scale → SPMMMaterial)}
 		this.assignments = new Map(); // `${model}/${slot}` → {model, slot, material, scale}
@@ -179,13 +195,19 @@ export class Viewer extends EventTarget {
 		 * for benchmarks that isolate another sampling (bench/environment: the environment's).
 		 */
 		this.jitter = true;
+		/**
+		 * Whether loadScene streams the materials in two tiers (issue 16): the first frame shows every
+		 * lobe at once, the residuals follow. Off for pages that want only the finished picture (the
+		 * screenshot page), which then compile one shader per material, not two.
+		 */
+		this.streaming = true;
 		this.frameBudgetMs = DEFAULT_FRAME_BUDGET_MS;
 		this.interacting = false;
 		this.governor = initialGovernor(); // its scale and preset while interacting
 		this.fastTwins = new Map(); // SPMMMaterial → its twin with the preset fast (the governor's)
 		this.fastShown = false; // the twins are on the meshes
 		this.contextLost = false;
-		this.loads = new Map(); // url → Promise, so a material used twice is fetched once
+		this.loads = new Map(); // url → {first, full} Promises (SPMMLoader.stream): a material used twice is fetched once
 		this.sceneLoad = null; // the AbortController of the loadScene in progress
 		this.loadTracker = null; // its ProgressTracker (one monotonic figure for the whole load)
 		canvas.addEventListener("webglcontextlost", (event) => {
@@ -217,12 +239,26 @@ export class Viewer extends EventTarget {
 	 * Replaces what is shown by a scene description (older forms of the knobs too,
 	 * src/viewer/upgradeScene.js); URLs resolve against `baseUrl`. Only the materials that some
 	 * assignment uses are fetched. A scene without quality or knobs shows the preset full.
+	 *
+	 * With `streaming` (the default, `viewer.streaming`; issue 16) the materials come in two tiers
+	 * (src/material/firstTier.js): a "preview" event once every slot shows its material's first
+	 * tier (every lobe, no residual), "upgrade" as each material gets its residual, and "loaded"
+	 * (and the Promise) when all have; progress is one figure over the bytes of both tiers.
 	 */
-	async loadScene(document, { baseUrl = globalThis.location?.href, where = "scene" } = {}) {
+	async loadScene(
+		document,
+		{ baseUrl = globalThis.location?.href, where = "scene", streaming = this.streaming } = {},
+	) {
 		this.sceneLoad?.abort(new Error("another scene is loading"));
 		const controller = new AbortController();
 		this.sceneLoad = controller;
 		const { signal } = controller;
+		// Streaming: the residuals are requested only once every model, the environment and every
+		// material's first tier are in (they would share the bandwidth with the first frame's bytes).
+		let openGate;
+		const gate = new Promise((resolve) => {
+			openGate = resolve;
+		});
 		try {
 			const scene = upgradeScene(validateScene(document, where));
 			this.#clear(); // the loader cache stays until the new scene is in: it may reuse materials
@@ -234,6 +270,16 @@ export class Viewer extends EventTarget {
 			this.#applyLighting(scene);
 			if (scene.canvas) this.setSize(scene.canvas.width ?? this.width, scene.canvas.height ?? this.height);
 			const used = new Set(scene.assignments.map((a) => a.material));
+			// A shopper's choices per slot (issue 16; the app's swatches), and the scene's entries of
+			// their materials, which load only when chosen; getScene writes both back.
+			this.alternatives = new Map(
+				scene.assignments
+					.filter((a) => a.alternatives)
+					.map((a) => [`${a.model}/${a.slot}`, [...a.alternatives]]),
+			);
+			this.sceneMaterials = new Map(
+				scene.materials.map((m) => [m.id, { ...m, url: new URL(m.url, baseUrl).href }]),
+			);
 			const environment = scene.environment
 				? {
 						...scene.environment,
@@ -267,14 +313,20 @@ export class Viewer extends EventTarget {
 					);
 				}),
 				...materials.map((m) =>
-					this.loadMaterial(m.id, new URL(m.url, baseUrl).href, m, { signal }).then(done(`material:${m.id}`)),
+					this.loadMaterial(m.id, new URL(m.url, baseUrl).href, m, { signal, streaming, gate }),
 				),
-			]);
+			]).finally(openGate);
 			if (signal.aborted) throw signal.reason;
 			for (const a of scene.assignments) this.assignMaterial(a.model, a.slot, a.material, { scale: a.scale });
 			if (scene.lights) this.setLights(scene.lights);
 			if (scene.camera) this.setCamera(scene.camera);
 			else this.frameModels(); // a scene without a camera shows its product whole (issue 16)
+			// Every slot has its material (the first tier, when streaming): the next frame is the
+			// first with the real materials. Then the residuals come and each material upgrades.
+			this.dispatchEvent(new Event("preview"));
+			this.requestRender();
+			await Promise.all(materials.map((m) => this.upgraded(m.id).then(done(`material:${m.id}`))));
+			if (signal.aborted) throw signal.reason;
 			this.dispatchEvent(new Event("loaded"));
 			this.requestRender();
 		} catch (error) {
@@ -294,6 +346,7 @@ export class Viewer extends EventTarget {
 	/** The current state as a scene description (what loadScene reads). */
 	getScene() {
 		const round = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
+		const choices = (a) => this.alternatives?.get(`${a.model}/${a.slot}`);
 		return {
 			format: "spmm-scene",
 			version: SCENE_VERSION,
@@ -314,13 +367,22 @@ export class Viewer extends EventTarget {
 					.map((r) => Number(MathUtils.radToDeg(r).toFixed(6))),
 				scale: m.root.scale.x,
 			})),
-			materials: [...this.materials].map(([id, m]) => ({
-				id,
-				url: m.url,
-				...m.edits,
-				...(Object.keys(m.knobs).length ? { knobs: { ...m.knobs } } : {}),
+			materials: [
+				...[...this.materials].map(([id, m]) => ({
+					id,
+					url: m.url,
+					...m.edits,
+					...(Object.keys(m.knobs).length ? { knobs: { ...m.knobs } } : {}),
+				})),
+				// Alternatives not chosen yet (issue 16): their scene entries, so that the scene loads back.
+				...[...new Set([...this.assignments.values()].flatMap((a) => choices(a) ?? []))]
+					.filter((id) => !this.materials.has(id) && this.sceneMaterials?.has(id))
+					.map((id) => ({ ...this.sceneMaterials.get(id) })),
+			],
+			assignments: [...this.assignments.values()].map((a) => ({
+				...a,
+				...(choices(a) ? { alternatives: [...choices(a)] } : {}),
 			})),
-			assignments: [...this.assignments.values()].map((a) => ({ ...a })),
 			lights: this.lights.map((l) => ({
 				...l,
 				direction: [...l.direction],
@@ -379,10 +441,11 @@ export class Viewer extends EventTarget {
 		for (const [url, load] of this.loads) {
 			if (held.has(url)) continue;
 			this.loads.delete(url);
-			load.then(
-				(asset) => asset.dispose(),
-				() => {},
-			);
+			for (const tier of [load.first, load.full])
+				tier.then(
+					(asset) => asset.dispose(),
+					() => {},
+				);
 		}
 	}
 
@@ -467,44 +530,87 @@ export class Viewer extends EventTarget {
 	 * Loads a packed SPMM material under an id (fetched once per URL); returns its manifest.
 	 * `settings`: its edits and knobs, as a scene's material entry holds them (id and url ignored).
 	 * `signal` cancels its downloads (and those of anyone waiting for the same URL).
+	 *
+	 * `streaming` (issue 16; src/material/firstTier.js): it resolves as soon as the material's first
+	 * tier (every lobe, no residual) is in, and the material then upgrades in place, on every mesh
+	 * it is on, when the residual has come; `gate` (a Promise) holds the residual's downloads back
+	 * until it settles. The upgrade's Promise is `viewer.upgraded(id)`.
 	 */
-	async loadMaterial(id, url, settings = {}, { signal } = {}) {
+	async loadMaterial(id, url, settings = {}, { signal, streaming = false, gate } = {}) {
 		const { knobs = {}, ...fields } = upgradeMaterial(settings);
 		validateKnobs(knobs, `loadMaterial ${id}: knobs`);
 		if (!this.loads.has(url)) {
-			this.loads.set(
-				url,
-				new SPMMLoader()
-					.loadAsync(
-						url,
-						({ loaded, total }) => {
-							if (!signal?.aborted) this.progress(loaded, total, `material:${id}`);
-						},
-						{ signal },
-					)
-					.then((asset) => {
-						this.bytesLoaded += asset.fetchedBytes; // not the direction tables it shared
-						return asset;
-					}),
-			);
+			const onProgress = ({ loaded, total }) => {
+				if (!signal?.aborted) this.progress(loaded, total, `material:${id}`);
+			};
+			const load = new SPMMLoader().stream(url, { onProgress, signal, gate, tiers: streaming });
+			let counted = 0; // the bytes of this load in bytesLoaded (not the direction tables it shared)
+			const count = (asset) => {
+				this.bytesLoaded += asset.fetchedBytes - counted;
+				counted = asset.fetchedBytes;
+				return asset;
+			};
+			load.first.then(count, () => {});
+			load.full = load.full.then(count);
+			load.full.catch(() => {
+				if (this.loads.get(url) === load) this.loads.delete(url); // a later try may succeed
+			});
+			this.loads.set(url, load);
 		}
-		let asset;
 		const load = this.loads.get(url);
-		try {
-			asset = await load;
-		} catch (error) {
-			if (this.loads.get(url) === load) this.loads.delete(url); // a later try may succeed
-			throw error;
-		}
+		const asset = await (streaming ? load.first : load.full);
 		if (signal?.aborted) throw signal.reason;
-		this.materials.set(id, {
+		const material = {
 			url,
 			asset,
 			knobs: { ...knobs },
 			edits: pickEdits(fields),
 			instances: new Map(),
-		});
+		};
+		material.upgraded =
+			asset.tier === "full"
+				? Promise.resolve()
+				: load.full.then((full) => {
+						if (this.materials.get(id) === material) this.#upgradeMaterial(material, full);
+					});
+		material.upgraded.catch(() => {}); // loadScene (or the caller of upgraded) reports it
+		this.materials.set(id, material);
 		return asset.manifest;
+	}
+
+	/** Resolves when material `id` has its whole tier (at once for one that did not stream). */
+	upgraded(id) {
+		const material = this.materials.get(id);
+		if (!material) return Promise.reject(new Error(`upgraded: no material ${id}`));
+		return material.upgraded;
+	}
+
+	/**
+	 * The streamed material's whole asset in place of its first tier: every instance is made again
+	 * on it (its tiling, edits and knobs; the knobs now reach the residual) and put on the meshes
+	 * that showed the old one, or its fast twin; the old instances and the first tier's textures go.
+	 */
+	#upgradeMaterial(material, asset) {
+		const old = material.asset;
+		if (old === asset) return;
+		material.asset = asset;
+		const replaced = new Map(); // old instance → new
+		for (const [scale, instance] of material.instances) {
+			const next = this.#newInstance(material, instance.uniforms.spmmUvScale.value.clone());
+			material.instances.set(scale, next);
+			replaced.set(instance, next);
+		}
+		for (const model of this.models.values())
+			for (const meshes of model.slots.values())
+				for (const mesh of meshes) {
+					const shown = mesh.material.userData?.fullQuality ?? mesh.material;
+					const next = replaced.get(shown);
+					if (next) mesh.material = this.fastShown ? this.#fastTwin(next) : next;
+				}
+		for (const instance of replaced.keys()) this.#disposeInstance(instance);
+		old.dispose();
+		this.dispatchEvent(new CustomEvent("upgrade", { detail: { url: material.url } }));
+		this.requestRender();
 	}
 
 	/** Puts material `materialId` on every mesh of `slot` in model `modelId`. */
@@ -550,20 +656,26 @@ export class Viewer extends EventTarget {
 				material.instances.delete(idle);
 				instance.uniforms.spmmUvScale.value.copy(uvScale);
 			} else {
-				instance = this.#shareSample(
-					new SPMMMaterial(material.asset, {
-						uvScale,
-						quality: this.quality,
-						knobs: { ...this.knobs, ...material.knobs },
-						sampleUniform: this.sampleUniform,
-						environment: this.#environmentLights(),
-					}),
-				);
-				applyEdits(instance, material.edits);
+				instance = this.#newInstance(material, uvScale);
 			}
 			material.instances.set(scale, instance);
 		}
 		return material.instances.get(scale);
+	}
+
+	/** A new SPMMMaterial of `material` (its asset, knobs and edits) at repeats `uvScale`. */
+	#newInstance(material, uvScale) {
+		const instance = this.#shareSample(
+			new SPMMMaterial(material.asset, {
+				uvScale,
+				quality: this.quality,
+				knobs: { ...this.knobs, ...material.knobs },
+				sampleUniform: this.sampleUniform,
+				environment: this.#environmentLights(),
+			}),
+		);
+		applyEdits(instance, material.edits);
+		return instance;
 	}
 
 	/**
@@ -749,10 +861,11 @@ export class Viewer extends EventTarget {
 		return box;
 	}
 
-	/** After models come, go or move: the shadow cameras, the contact shadow and a new frame. */
+	/** After models come, go or move: the shadow cameras, the contact shadow, the camera's limits and a new frame. */
 	#modelsChanged() {
 		this.#fitShadowCameras();
 		this.contactShadowDirty = true;
+		this.#applyCameraLimits();
 		this.requestRender();
 	}
 
@@ -789,6 +902,7 @@ export class Viewer extends EventTarget {
 		const url = bytes ? `bytes:${name}` : (valid.url ?? STUDIO_ENVIRONMENT_URL);
 		try {
 			if (environment.url !== url || bytes) {
+				if (bytes) await prepareEnvironment(bytes); // the EXR decoder, for an .exr
 				const map = bytes
 					? parseEnvironment(bytes, name)
 					: await loadEnvironment(url, {
@@ -921,8 +1035,38 @@ export class Viewer extends EventTarget {
 		const box = this.#modelsBox();
 		if (box.isEmpty()) return;
 		const center = box.getCenter(new Vector3());
-		const back = FRAMING_DIRECTION;
-		const right = new Vector3(0, 1, 0).cross(back).normalize();
+		const distance = this.#fitDistance(box, center, FRAMING_DIRECTION);
+		const position = center.clone().addScaledVector(FRAMING_DIRECTION, distance);
+		this.setCamera({ position: position.toArray(), target: center.toArray() });
+	}
+
+	/**
+	 * Moves the camera back along its own line of sight until every corner of the models' box is
+	 * in view with a 10 % margin, never nearer and never turning (issue 16: on a 390 × 844 phone
+	 * the demo's camera, set for a landscape view, cut the shoe off at both sides). The app calls it
+	 * when its view fills a window of any shape. Returns whether the camera moved.
+	 */
+	fitModelsInView() {
+		const box = this.#modelsBox();
+		if (box.isEmpty()) return false;
+		const target = this.controls.target.clone();
+		const offset = this.camera.position.clone().sub(target);
+		const current = offset.length();
+		if (!(current > 0)) return false;
+		const back = offset.divideScalar(current);
+		const needed = this.#fitDistance(box, target, back);
+		if (needed <= current * (1 + 1e-9)) return false;
+		this.setCamera({ position: target.addScaledVector(back, needed).toArray() });
+		return true;
+	}
+
+	/**
+	 * The least distance from `target` along `back` (a unit vector from the target to the camera)
+	 * at which every corner of `box` is in the camera's view with a 10 % margin.
+	 */
+	#fitDistance(box, target, back) {
+		const worldUp = Math.abs(back.y) > 0.999 ? new Vector3(0, 0, -1) : new Vector3(0, 1, 0);
+		const right = worldUp.cross(back).normalize();
 		const up = back.clone().cross(right);
 		const tanV = Math.tan(MathUtils.degToRad(this.camera.fov) / 2);
 		const tanH = tanV * this.camera.aspect;
@@ -931,21 +1075,20 @@ export class Viewer extends EventTarget {
 		for (const x of [box.min.x, box.max.x])
 			for (const y of [box.min.y, box.max.y])
 				for (const z of [box.min.z, box.max.z]) {
-					const c = new Vector3(x, y, z).sub(center);
-					const depth = c.dot(back);
+					const c = new Vector3(x, y, z).sub(target);
 					const need = Math.max(
 						(margin * Math.abs(c.dot(right))) / tanH,
 						(margin * Math.abs(c.dot(up))) / tanV,
 					);
-					distance = Math.max(distance, depth + need);
+					distance = Math.max(distance, c.dot(back) + need);
 				}
-		const position = center.clone().addScaledVector(back, distance);
-		this.setCamera({ position: position.toArray(), target: center.toArray() });
+		return distance;
 	}
 
 	/** Keyboard zoom on the focused canvas: + (or =) nearer, − farther, as the wheel, when zoom is on. */
 	#keyZoom(event) {
-		if (!this.controls.enableZoom || event.ctrlKey || event.metaKey || event.altKey) return;
+		const { enabled, enableZoom } = this.controls;
+		if (!enabled || !enableZoom || event.ctrlKey || event.metaKey || event.altKey) return;
 		const step = 0.9; // of the distance a key press (three's dollyIn scales it, as a wheel tick does)
 		if (event.key === "+" || event.key === "=") this.controls.dollyIn(step);
 		else if (event.key === "-" || event.key === "_") this.controls.dollyOut(step);
@@ -953,18 +1096,76 @@ export class Viewer extends EventTarget {
 		event.preventDefault();
 	}
 
-	setCamera({ position, target, fovDeg }) {
+	/**
+	 * Moves the camera (position and target [x, y, z] in metres, fovDeg; any of them), clamped by
+	 * the camera's limits (setCameraLimits). With `durationMs` it eases there over that many
+	 * milliseconds, orbit-wise (src/viewer/CameraRig.js); a user interaction or another move
+	 * cancels it. Returns a Promise: true when the camera is there (at once without a duration),
+	 * false when the move was cancelled.
+	 */
+	setCamera({ position, target, fovDeg, durationMs = 0 }) {
 		try {
 			validateCamera({ position, target }, "");
 		} catch (error) {
 			throw new Error(`setCamera: ${error.message}`);
 		}
-		if (position) this.camera.position.fromArray(position);
-		if (target) this.controls.target.fromArray(target);
-		if (fovDeg) this.camera.fov = fovDeg;
-		this.camera.updateProjectionMatrix();
-		this.controls.update();
-		this.requestRender();
+		return this.cameraRig.moveTo({ position, target, fovDeg }, durationMs);
+	}
+
+	/**
+	 * The camera's limits, any of minDistance, maxDistance (metres from the target), minPolarAngle,
+	 * maxPolarAngle (radians down from straight above), minAzimuthAngle, maxAzimuthAngle (radians);
+	 * null gives a limit back to the models' box (distances and polar angle, src/viewer/cameraMath.js
+	 * limitsFromBox) or to none (azimuth). The camera moves inside them at once.
+	 */
+	setCameraLimits(limits) {
+		checkLimits(limits, "setCameraLimits");
+		const own = { ...this.cameraLimits };
+		for (const [name, value] of Object.entries(limits)) {
+			if (value === null || value === undefined) delete own[name];
+			else own[name] = value;
+		}
+		this.#applyCameraLimits(own); // throws, changing nothing, for a pair set crossed
+		this.cameraLimits = own;
+		return this.getCameraLimits();
+	}
+
+	/** The limits in force: {minDistance, maxDistance, minPolarAngle, maxPolarAngle, minAzimuthAngle, maxAzimuthAngle}. */
+	getCameraLimits() {
+		return Object.fromEntries(LIMIT_NAMES.map((name) => [name, this.controls[name]]));
+	}
+
+	/** Auto-rotation ({enabled, delayMs, degreesPerSecond}, any of them; src/viewer/CameraRig.js). */
+	setAutoRotate(settings) {
+		return this.cameraRig.setAutoRotate(settings);
+	}
+
+	/**
+	 * The limits from the models' box (at the camera's field of view and aspect now) under the
+	 * own ones; the camera moves inside them if it is not.
+	 */
+	#applyCameraLimits(own = this.cameraLimits) {
+		const box = this.#modelsBox();
+		const view = { fovDeg: this.camera.fov, aspect: this.camera.aspect };
+		const auto = box.isEmpty() ? UNLIMITED : limitsFromBox(box.min.toArray(), box.max.toArray(), view);
+		const limits = resolveLimits(auto, own, "setCameraLimits");
+		Object.assign(this.controls, limits);
+		this.cameraLimitsView = `${view.fovDeg} ${view.aspect}`;
+		const orbit = orbitOf(this.camera.position.clone().sub(this.controls.target).toArray());
+		const inside = clampOrbit(orbit, limits);
+		const moved =
+			Math.abs(inside.radius - orbit.radius) +
+			Math.abs(inside.phi - orbit.phi) +
+			Math.abs(inside.theta - orbit.theta);
+		if (moved > 1e-12) this.controls.update(); // moves it inside; its "change" renders
+	}
+
+	/**
+	 * The limits again when the field of view or the aspect has changed since (the framing distance
+	 * follows them: a phone turned to landscape, a move to another fovDeg); before every frame.
+	 */
+	#fitCameraLimits() {
+		if (this.cameraLimitsView !== `${this.camera.fov} ${this.camera.aspect}`) this.#applyCameraLimits();
 	}
 
 	/**
@@ -1015,6 +1216,24 @@ export class Viewer extends EventTarget {
 		return this.renderer.getSize(new Vector2()).y;
 	}
 
+	/**
+	 * What is under CSS pixel (x, y) of the canvas (origin top-left): {model, slot, material, uv,
+	 * materialUv, point} of the nearest model, or every field null (src/viewer/pickModel.js;
+	 * issue 16's select event).
+	 */
+	pick(x, y) {
+		const box = this.canvas.getBoundingClientRect?.(); // the picture stretches to the canvas's box
+		return pickModel({
+			camera: this.camera,
+			models: this.models,
+			x,
+			y,
+			width: box?.width || this.width,
+			height: box?.height || this.height,
+			materialOf: (model, slot) => this.assignments.get(`${model}/${slot}`)?.material ?? null,
+		});
+	}
+
 	// --- rendering ------------------------------------------------------------------------------
 
 	/**
@@ -1044,6 +1263,7 @@ export class Viewer extends EventTarget {
 	render() {
 		if (this.contextLost) return;
 		const start = performance.now();
+		this.#fitCameraLimits();
 		this.#fitNearPlane();
 		const interactive = this.interacting && this.restart;
 		if (interactive) {
@@ -1102,6 +1322,7 @@ export class Viewer extends EventTarget {
 		checkSamples(n, "renderSamples");
 		if (this.contextLost) return;
 		const start = performance.now();
+		this.#fitCameraLimits();
 		this.#fitNearPlane();
 		if (this.fastShown) this.#showFast(false);
 		this.renderScale = MAX_RENDER_SCALE;
@@ -1313,6 +1534,7 @@ export class Viewer extends EventTarget {
 
 	dispose() {
 		clearTimeout(this.interactionTimer);
+		this.cameraRig.dispose();
 		this.clear();
 		this.environmentLoad?.abort(new Error("the viewer is disposed"));
 		this.environment.dispose();

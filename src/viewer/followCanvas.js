@@ -4,6 +4,15 @@
 // ratio changes (browser zoom, a window moved to another screen). A scene's canvas size, which
 // loadScene applies, gives way to the box. Shared by the app and the embed.
 
+/**
+ * The highest device pixel ratio drawn at (issue 16: "the device pixel ratio, capped"): phones
+ * reach 3 to 3.5, where 3 already puts a drawing-buffer pixel under every pixel the eye tells
+ * apart at arm's length; above it the cost grows as its square for nothing seen. While the camera
+ * moves the frame governor lowers the render scale further to keep the frame budget
+ * (src/viewer/frameGovernor.js).
+ */
+export const MAX_DEVICE_PIXEL_RATIO = 3;
+
 /** Keeps `viewer`'s size and pixel ratio those of `canvas`; returns a function that stops it. */
 export function followCanvas(viewer, canvas) {
 	const fit = () => {
@@ -18,10 +27,11 @@ export function followCanvas(viewer, canvas) {
 
 	let media;
 	const watchRatio = () => {
-		const ratio = window.devicePixelRatio || 1;
+		const device = window.devicePixelRatio || 1;
+		const ratio = Math.min(device, MAX_DEVICE_PIXEL_RATIO);
 		if (ratio !== viewer.renderer.getPixelRatio()) viewer.setPixelRatio(ratio);
 		media?.removeEventListener("change", watchRatio);
-		media = window.matchMedia(`(resolution: ${ratio}dppx)`);
+		media = window.matchMedia(`(resolution: ${device}dppx)`);
 		media.addEventListener("change", watchRatio);
 	};
 	watchRatio();

@@ -63,11 +63,11 @@ function checkVersion1(document, where) {
 
 /**
  * Checks a scene description (schemas/scene.schema.json) and what the schema cannot say: that its
- * assignments refer to models and materials it declares, with unique ids, that it does not
- * give the same knobs in an older form and the current one, that its URLs are relative or http(s)
- * (whatever the case of the scheme: src/material/checkUrlScheme.js) and that its numbers are
- * within the viewer's limits (src/viewer/validateSceneValues.js). Returns the document; throws an
- * Error that names `where` and the field.
+ * assignments (and their alternatives) refer to models and materials it declares, with unique
+ * ids, that it does not give the same knobs in an older form and the current one, that its URLs
+ * are relative or http(s) (whatever the case of the scheme: src/material/checkUrlScheme.js) and
+ * that its numbers are within the viewer's limits (src/viewer/validateSceneValues.js). Returns the
+ * document; throws an Error that names `where` and the field.
  */
 export function validateScene(document, where = "scene") {
 	if (document?.format === "spmm-scene" && !READ_VERSIONS.includes(document.version)) {
@@ -95,6 +95,13 @@ export function validateScene(document, where = "scene") {
 		if (!models.has(a.model)) throw new Error(`${where}: field assignments/${i}/model: no model ${a.model}`);
 		if (!materials.has(a.material))
 			throw new Error(`${where}: field assignments/${i}/material: no material ${a.material}`);
+		// A shopper's choices (issue 16) are materials the scene declares, fetched when chosen.
+		a.alternatives?.forEach((id, j) => {
+			if (!materials.has(id))
+				throw new Error(
+					`${where}: field assignments/${i}/alternatives/${j}: no material ${id} among the scene's materials`,
+				);
+		});
 	});
 	if (typeof document.quality === "object" && document.knobs) {
 		throw new Error(

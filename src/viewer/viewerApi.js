@@ -69,7 +69,7 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 		},
 
 		async setCamera(camera) {
-			viewer.setCamera(camera);
+			await viewer.setCamera(camera); // with durationMs: the reply comes when the move ends
 			return viewer.getScene().camera;
 		},
 

@@ -1,3 +1,4 @@
+import { MAX_DEVICE_PIXEL_RATIO } from "./followCanvas.js";
 import { Viewer } from "./Viewer.js";
 
 /**
@@ -9,6 +10,6 @@ export function viewerOnCanvas(canvas, box = canvas.getBoundingClientRect()) {
 	return new Viewer(canvas, {
 		width: Math.max(1, Math.round(box.width)),
 		height: Math.max(1, Math.round(box.height)),
-		pixelRatio: window.devicePixelRatio || 1,
+		pixelRatio: Math.min(window.devicePixelRatio || 1, MAX_DEVICE_PIXEL_RATIO),
 	});
 }

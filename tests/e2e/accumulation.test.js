@@ -173,7 +173,7 @@ describe("accumulation, the frame governor and the pixel ratio", () => {
 		expect(page.problems).toEqual([]);
 	});
 
-	it("draws at twice the CSS size at device pixel ratio 2, follows the canvas's box, screenshots at 1", async () => {
+	it("draws at twice the CSS size at device pixel ratio 2, follows the canvas's box, screenshots at 1, caps the ratio at 3", async () => {
 		const hi = await openPage(browser, `/?panel=0&samples=1`, {
 			width: 120,
 			height: 90,
@@ -205,6 +205,10 @@ describe("accumulation, the frame governor and the pixel ratio", () => {
 		});
 		await hi.waitForFunction(() => window.spmmViewer.width === 64, { timeout: 10_000 });
 		expect(await sizes()).toEqual({ css: [64, 100], buffer: [128, 200], pixelRatio: 2 });
+		// A screen denser than 3 is drawn at 3 (src/viewer/followCanvas.js, MAX_DEVICE_PIXEL_RATIO).
+		await hi.setViewport({ width: 150, height: 100, deviceScaleFactor: 4 });
+		await hi.waitForFunction(() => window.spmmViewer.getStats().pixelRatio === 3, { timeout: 10_000 });
+		expect(await sizes()).toEqual({ css: [64, 100], buffer: [192, 300], pixelRatio: 3 });
 		expect(hi.problems).toEqual([]);
 		await hi.close();
 	});

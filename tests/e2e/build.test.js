@@ -86,4 +86,27 @@ describe("the static build", () => {
 		expect(problems).toEqual([]);
 		await page.close();
 	});
+
+	it("runs the iframe page, the <spmm-viewer> element, under the same CSP", async () => {
+		const page = await browser.newPage();
+		const problems = [];
+		page.on("console", (m) => m.type() === "error" && problems.push(m.text()));
+		page.on("pageerror", (e) => problems.push(e.message));
+		await page.setViewport({ width: 200, height: 150 });
+		await page.goto(`${origin}${PREFIX}embed.html?scene=scenes/demo.json`);
+		// The element's styles are an adopted sheet: a <style> in its shadow root would be refused.
+		await page.waitForFunction(
+			() => window.spmm && document.querySelector("spmm-viewer")?.viewer?.getStats().materials === 5,
+			{
+				timeout: 90_000,
+			},
+		);
+		const box = await page.$eval("spmm-viewer", (e) => {
+			const r = e.shadowRoot.querySelector("canvas").getBoundingClientRect();
+			return [r.width, r.height];
+		});
+		expect(box).toEqual([200, 150]);
+		expect(problems).toEqual([]);
+		await page.close();
+	});
 });

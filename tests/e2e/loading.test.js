@@ -94,6 +94,9 @@ describe("the frames before the materials arrive", () => {
 		await page.emulateNetworkConditions({ download: 400_000, upload: 400_000, latency: 40 });
 		const frames = await page.evaluate(async (document) => {
 			const viewer = window.spmmViewer;
+			// In one tier, so that the materials come well after the shoe (streamed, their first tiers
+			// may all be in before it: tests/e2e/streaming.test.js checks those frames).
+			viewer.streaming = false;
 			const seen = [];
 			const assigned = new Set(document.assignments.map((a) => a.slot));
 			const onRender = () => {

@@ -12,7 +12,7 @@ const VALID = {
 	loadModel: { id: "shoe", url: "models/shoe.glb", position: [0, 0, 0], rotationDeg: [0, 90, 0], scale: 1 },
 	loadMaterial: { id: "denim", url: "materials/denim/manifest.json", tint: [1, 0.9, 0.8] },
 	assignMaterial: { model: "shoe", slot: "upper", material: "denim", scale: 2 },
-	setCamera: { position: [0.3, 0.2, 0.3], target: [0, 0.04, 0], fovDeg: 35 },
+	setCamera: { position: [0.3, 0.2, 0.3], target: [0, 0.04, 0], fovDeg: 35, durationMs: 400 },
 	setLights: { lights: [{ direction: [0, 1, 0], color: [1, 1, 1], intensity: 3 }] },
 	setLighting: {
 		environment: {
@@ -138,6 +138,8 @@ describe("validateArgs", () => {
 			["setCamera", { position: [0, 0, Number.POSITIVE_INFINITY] }, "not a finite number"],
 			["setCamera", { position: "0,0,1" }, "field position"],
 			["setCamera", { zoom: 2 }, "unknown field zoom"],
+			["setCamera", { fovDeg: 35, durationMs: -1 }, "field durationMs"],
+			["setCamera", { durationMs: 60_000 }, "field durationMs"],
 			["setLights", {}, 'required property "lights"'],
 			["setLights", { lights: [{ color: [1, 1, 1] }] }, 'required property "direction"'],
 			["setLights", { lights: Array.from({ length: 17 }, () => ({ direction: [0, 1, 0] })) }, "field lights"],
