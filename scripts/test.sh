@@ -46,6 +46,8 @@ layer "between-directions benchmark, quick (npm run bench:between -- --quick)" -
 	.venv/bin/python bench/between/between_bench.py --quick --out test-results/bench-between-quick
 layer "environment benchmark, quick (npm run bench:environment -- --quick)" - \
 	node bench/environment/benchEnvironment.mjs --quick --out test-results/bench-environment-quick
+layer "loading benchmark, quick (npm run bench:loading -- --quick)" - \
+	node bench/loading/benchLoading.mjs --quick --out test-results/bench-loading-quick
 
 echo
 [ ${#failed[@]} -eq 0 ] || printf 'failed layers: %s\n' "${failed[*]}"

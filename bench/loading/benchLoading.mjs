@@ -22,7 +22,7 @@ const USAGE = `usage: npm run bench:loading -- [options]
 
   --runs N        loads per mode on slow 4G, alternated (default 3; the median is reported)
   --out DIR       output folder (default bench/results/loading)
-  --quick         one load per mode, no screenshots, 10 interactive frames: checks the benchmark runs
+  --quick         one load per mode, no phone frames, no screenshots: checks the benchmark runs
   --help          this text`;
 
 const SLOW_4G = { download: 1_600_000 / 8, upload: 750_000 / 8, latency: 150 }; // bytes/s, ms
@@ -30,7 +30,7 @@ const PHONE = { width: 390, height: 844, deviceScaleFactor: 3, isMobile: true, h
 const DESKTOP = { width: 1280, height: 800, deviceScaleFactor: 1 };
 
 function parse(argv) {
-	const o = { runs: 3, out: join(REPO, "bench/results/loading"), interactiveFrames: 30 };
+	const o = { runs: 3, out: join(REPO, "bench/results/loading"), interactiveFrames: 20 };
 	for (let i = 0; i < argv.length; i++) {
 		const a = argv[i];
 		const next = () => {
@@ -38,7 +38,7 @@ function parse(argv) {
 			return argv[++i];
 		};
 		if (a === "--help") o.help = true;
-		else if (a === "--quick") Object.assign(o, { quick: true, runs: 1, interactiveFrames: 10 });
+		else if (a === "--quick") Object.assign(o, { quick: true, runs: 1 });
 		else if (a === "--runs") {
 			const n = Number(next());
 			if (!Number.isInteger(n) || n < 1) throw new Error(`--runs: ${argv[i]} is not a whole number ≥ 1`);
@@ -85,6 +85,19 @@ async function finishedLoad(page) {
 	});
 }
 
+/** Waits for the app's "ready" state; throws with the page's message when it reports an error. */
+async function appReady(page) {
+	await page.waitForFunction(() => document.body.dataset.state !== "loading", {
+		timeout: 600_000,
+		polling: 500,
+	});
+	const { state, error } = await page.evaluate(() => ({
+		state: document.body.dataset.state,
+		error: document.getElementById("error")?.textContent,
+	}));
+	if (state !== "ready") throw new Error(`the app reported an error: ${error}`);
+}
+
 /** One cold load of the app on slow 4G; its figures. */
 async function slowLoad(browser, origin, streaming, jsBytes) {
 	const context = await browser.createBrowserContext(); // its own, empty cache
@@ -101,8 +114,15 @@ async function slowLoad(browser, origin, streaming, jsBytes) {
 		const total = resources.reduce((sum, r) => sum + r.bytes, 0);
 		const scripts = resources.filter((r) => r.name.endsWith(".js"));
 		const progress = log.progress;
+		const lastByte = (list) => Math.max(...list.map((r) => r.end)) / 1000;
 		return {
 			streaming,
+			// The network's side, apart from the CPU's rendering: the last byte the first frame needed
+			// (every response that ended before the "preview" event), and the last byte of all.
+			firstBytesInS: lastByte(resources.filter((r) => r.end <= log.preview)),
+			allBytesInS: lastByte(resources),
+			previewS: log.preview / 1000,
+			loadedS: log.loaded / 1000,
 			firstRealFrameS: log.firstReal / 1000,
 			fullQualityS: log.fullQuality / 1000,
 			bytesBeforeFirstFrame: before(log.firstReal),
@@ -120,12 +140,16 @@ async function slowLoad(browser, origin, streaming, jsBytes) {
 }
 
 /** The phone's frame times at DPR 3 with the frame budget on: interactive and still frames. */
-async function phoneFrames(browser, origin, frames) {
+async function phoneFrames(origin, frames) {
+	// A browser of its own: after the throttled loads' contexts, a page of the first browser got no
+	// animation frames (seen in headless Chromium here), and the viewer draws only in them.
+	const browser = await launchChromium({ protocolTimeout: 1_800_000 });
 	const page = await browser.newPage();
 	try {
+		await page.bringToFront(); // a background tab gets no animation frames
 		await page.setViewport(PHONE);
-		await page.goto(`${origin}/index.html`);
-		await page.waitForFunction(() => document.body.dataset.state === "ready", { timeout: 600_000 });
+		await page.goto(`${origin}/index.html?samples=1`);
+		await appReady(page);
 		return await page.evaluate(async (count) => {
 			const viewer = window.spmmViewer;
 			const nextRender = () =>
@@ -137,7 +161,6 @@ async function phoneFrames(browser, origin, frames) {
 			const scales = [];
 			viewer.setInteracting(true);
 			for (let i = 0; i < count; i++) {
-				viewer.controls.rotateLeft?.(0.02); // a drag's small turn a frame
 				viewer.controls.update();
 				viewer.requestRender();
 				const detail = await nextRender();
@@ -145,9 +168,12 @@ async function phoneFrames(browser, origin, frames) {
 				scales.push(viewer.getStats().renderScale);
 			}
 			viewer.setInteracting(false);
+			// Each a first sample at full resolution (samples=1: the accumulation stops after one).
 			const still = [];
-			viewer.requestRender();
-			for (let i = 0; i < 8; i++) still.push((await nextRender()).frameMs);
+			for (let i = 0; i < 3; i++) {
+				viewer.requestRender();
+				still.push((await nextRender()).frameMs);
+			}
 			const stats = viewer.getStats();
 			return {
 				drawingBuffer: [buffer.x, buffer.y],
@@ -159,24 +185,29 @@ async function phoneFrames(browser, origin, frames) {
 			};
 		}, frames);
 	} finally {
-		await page.close();
+		await browser.close();
 	}
 }
 
-/** A converged screenshot of the app at `viewport`. */
-async function screenshot(browser, origin, viewport, file) {
+/**
+ * A screenshot of the app at `viewport`, converged to `samples` a pixel (SwiftShader takes
+ * seconds a frame at DPR 3: the scene's 64 would take many minutes).
+ */
+async function screenshot(origin, viewport, file, samples) {
+	const browser = await launchChromium({ protocolTimeout: 1_800_000 }); // as phoneFrames
 	const page = await browser.newPage();
 	try {
+		await page.bringToFront();
 		await page.setViewport(viewport);
-		await page.goto(`${origin}/index.html`);
-		await page.waitForFunction(() => document.body.dataset.state === "ready", { timeout: 600_000 });
+		await page.goto(`${origin}/index.html?samples=${samples}`);
+		await appReady(page);
 		await page.waitForFunction(() => window.spmmViewer.getStats().mode === "converged", {
 			timeout: 600_000,
 			polling: 500,
 		});
 		await page.screenshot({ path: file });
 	} finally {
-		await page.close();
+		await browser.close();
 	}
 }
 
@@ -213,6 +244,10 @@ try {
 			const pick = (key) => median(mine.map((r) => r[key]));
 			return {
 				runs: mine.length,
+				firstBytesInS: pick("firstBytesInS"),
+				allBytesInS: pick("allBytesInS"),
+				previewS: pick("previewS"),
+				loadedS: pick("loadedS"),
 				firstRealFrameS: pick("firstRealFrameS"),
 				fullQualityS: pick("fullQualityS"),
 				bytesBeforeFirstFrame: pick("bytesBeforeFirstFrame"),
@@ -223,16 +258,19 @@ try {
 				progressMonotonic: mine.every((r) => r.progressMonotonic),
 			};
 		};
-		console.log("bench:loading: the phone's frame times (390 × 844, DPR 3)…");
-		const phone = await phoneFrames(browser, server.origin, options.interactiveFrames);
+		let phone = null; // --quick leaves it out: at DPR 3 SwiftShader takes many seconds a frame
+		if (!options.quick) {
+			console.log("bench:loading: the phone's frame times (390 × 844, DPR 3)…");
+			phone = await phoneFrames(server.origin, options.interactiveFrames);
+		}
 		mkdirSync(options.out, { recursive: true });
 		const shots = [];
 		if (!options.quick) {
-			for (const [viewport, name] of [
-				[PHONE, "phone-390x844-dpr3.png"],
-				[DESKTOP, "desktop-1280x800.png"],
+			for (const [viewport, name, samples] of [
+				[PHONE, "phone-390x844-dpr3.png", 4],
+				[DESKTOP, "desktop-1280x800.png", 16],
 			]) {
-				await screenshot(browser, server.origin, viewport, join(options.out, name));
+				await screenshot(server.origin, viewport, join(options.out, name), samples);
 				shots.push(name);
 			}
 		}
@@ -248,7 +286,7 @@ try {
 			streaming: summary(true),
 			oneTier: summary(false),
 			runs,
-			phone: {
+			phone: phone && {
 				...phone,
 				interactiveMedianMs: median(phone.interactiveMs),
 				stillMedianMs: median(phone.stillMs),
