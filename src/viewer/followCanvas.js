@@ -15,29 +15,40 @@ export const MAX_DEVICE_PIXEL_RATIO = 3;
 
 /** Keeps `viewer`'s size and pixel ratio those of `canvas`; returns a function that stops it. */
 export function followCanvas(viewer, canvas) {
+	const followRatio = () => {
+		const ratio = Math.min(window.devicePixelRatio || 1, MAX_DEVICE_PIXEL_RATIO);
+		if (ratio !== viewer.renderer.getPixelRatio()) viewer.setPixelRatio(ratio);
+	};
 	const fit = () => {
+		followRatio();
 		const box = canvas.getBoundingClientRect();
 		const width = Math.max(1, Math.round(box.width));
 		const height = Math.max(1, Math.round(box.height));
 		if (width !== viewer.width || height !== viewer.height) viewer.setSize(width, height);
 	};
+	// The device-pixel box changes with the ratio too (a zoom, another screen, an emulated device
+	// whose ratio matchMedia's change event does not report); browsers without it observe the CSS box.
 	const observer = new ResizeObserver(fit);
-	observer.observe(canvas);
+	try {
+		observer.observe(canvas, { box: "device-pixel-content-box" });
+	} catch {
+		observer.observe(canvas);
+	}
 	viewer.addEventListener("loaded", fit);
+	window.addEventListener("resize", fit);
 
 	let media;
 	const watchRatio = () => {
-		const device = window.devicePixelRatio || 1;
-		const ratio = Math.min(device, MAX_DEVICE_PIXEL_RATIO);
-		if (ratio !== viewer.renderer.getPixelRatio()) viewer.setPixelRatio(ratio);
+		followRatio();
 		media?.removeEventListener("change", watchRatio);
-		media = window.matchMedia(`(resolution: ${device}dppx)`);
+		media = window.matchMedia(`(resolution: ${window.devicePixelRatio || 1}dppx)`);
 		media.addEventListener("change", watchRatio);
 	};
 	watchRatio();
 	return () => {
 		observer.disconnect();
 		viewer.removeEventListener("loaded", fit);
+		window.removeEventListener("resize", fit);
 		media?.removeEventListener("change", watchRatio);
 	};
 }

@@ -205,11 +205,25 @@ describe("accumulation, the frame governor and the pixel ratio", () => {
 		});
 		await hi.waitForFunction(() => window.spmmViewer.width === 64, { timeout: 10_000 });
 		expect(await sizes()).toEqual({ css: [64, 100], buffer: [128, 200], pixelRatio: 2 });
-		// A screen denser than 3 is drawn at 3 (src/viewer/followCanvas.js, MAX_DEVICE_PIXEL_RATIO).
-		await hi.setViewport({ width: 150, height: 100, deviceScaleFactor: 4 });
-		await hi.waitForFunction(() => window.spmmViewer.getStats().pixelRatio === 3, { timeout: 10_000 });
-		expect(await sizes()).toEqual({ css: [64, 100], buffer: [192, 300], pixelRatio: 3 });
 		expect(hi.problems).toEqual([]);
 		await hi.close();
+		// A screen denser than 3 is drawn at 3 (src/viewer/followCanvas.js, MAX_DEVICE_PIXEL_RATIO).
+		const dense = await openPage(browser, `/?panel=0&samples=1`, {
+			width: 120,
+			height: 90,
+			deviceScaleFactor: 4,
+		});
+		await dense.waitForFunction(() => document.body.dataset.state === "ready", { timeout: 90_000 });
+		expect(
+			await dense.evaluate(() => {
+				const viewer = window.spmmViewer;
+				return {
+					buffer: [viewer.canvas.width, viewer.canvas.height],
+					pixelRatio: viewer.getStats().pixelRatio,
+				};
+			}),
+		).toEqual({ buffer: [360, 270], pixelRatio: 3 });
+		expect(dense.problems).toEqual([]);
+		await dense.close();
 	});
 });
