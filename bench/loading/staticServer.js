@@ -7,7 +7,8 @@ import { gzipSync } from "node:zlib";
 // types, and gzip when the browser accepts it for every type that gzip makes smaller (the text
 // types, and the GLB models, the .hdr environment and the KTX2 atlases, all uncompressed
 // binaries); PNG, already deflated, as it is. No caching headers: every run starts cold.
-const TYPES = {
+/** The content type a static host serves each of the site's file types as (docs/deploy.md). */
+export const CONTENT_TYPES = {
 	".html": "text/html",
 	".js": "text/javascript",
 	".css": "text/css",
@@ -33,7 +34,7 @@ export async function serveStatic(root) {
 			return response.writeHead(404).end();
 		}
 		const ext = extname(file);
-		const headers = { "content-type": TYPES[ext] ?? "application/octet-stream" };
+		const headers = { "content-type": CONTENT_TYPES[ext] ?? "application/octet-stream" };
 		let body = readFileSync(file);
 		if (COMPRESSED.has(ext) && /\bgzip\b/.test(request.headers["accept-encoding"] ?? "")) {
 			if (!gzipped.has(file)) gzipped.set(file, gzipSync(body, { level: 9 }));

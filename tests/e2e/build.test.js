@@ -3,6 +3,7 @@ import { readFileSync, statSync } from "node:fs";
 import { createServer } from "node:http";
 import { extname, join, normalize } from "node:path";
 import { afterAll, beforeAll, describe, expect, it } from "vitest";
+import { CONTENT_TYPES } from "../../bench/loading/staticServer.js";
 import { launchBrowser } from "./browser.js";
 
 // The static build: `vite build` output served from a sub-path of a plain static
@@ -11,16 +12,6 @@ import { launchBrowser } from "./browser.js";
 // files have content-hashed names.
 const DIST = "tests/e2e/__output__/dist";
 const PREFIX = "/some/deep/sub-path/";
-const TYPES = {
-	".html": "text/html",
-	".js": "text/javascript",
-	".css": "text/css",
-	".json": "application/json",
-	".svg": "image/svg+xml",
-	".png": "image/png",
-	".glb": "model/gltf-binary",
-	".ktx2": "image/ktx2",
-};
 
 describe("the static build", () => {
 	let server;
@@ -42,7 +33,9 @@ describe("the static build", () => {
 			if (!file.startsWith(normalize(DIST))) return response.writeHead(403).end();
 			try {
 				if (!statSync(file).isFile()) throw new Error("not a file");
-				response.writeHead(200, { "content-type": TYPES[extname(file)] ?? "application/octet-stream" });
+				response.writeHead(200, {
+					"content-type": CONTENT_TYPES[extname(file)] ?? "application/octet-stream",
+				});
 				response.end(readFileSync(file));
 			} catch {
 				response.writeHead(404).end();
