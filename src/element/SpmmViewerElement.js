@@ -9,6 +9,7 @@ import {
 	InteractionPrompt,
 	ORBIT_CHANGE_MS,
 } from "./cameraAttributes.js";
+import { HOTSPOT_STYLE, HotspotLayer } from "./HotspotLayer.js";
 import { watchTaps } from "./watchTaps.js";
 
 // <spmm-viewer> (issue 16): the viewer as a custom element a product page uses without an iframe.
@@ -29,9 +30,10 @@ import { watchTaps } from "./watchTaps.js";
 //
 // Events: "progress" ({totalProgress}: monotonic, 0 … 1), "load", "error" ({message, code?}),
 // "camera-change", "select" (a click or tap: viewer.pick's {model, slot, material, uv, materialUv,
-// point}, every field null on a miss). Methods: toBlob({mimeType, width, height}),
-// getCameraOrbit(), dismissPoster(), showPoster(), and `viewer` (the Viewer, src/viewer/Viewer.js)
-// for everything else. Without src nothing loads: a page drives `viewer` itself (embed.html).
+// point, normal}, every field null on a miss), "hotspot-click" ({id}). Methods: toBlob({mimeType,
+// width, height}), getCameraOrbit(), dismissPoster(), showPoster(), addHotspot({id, position,
+// normal?, label?}), removeHotspot(id), hotspots() (issue 17; src/element/HotspotLayer.js), and
+// `viewer` (the Viewer, src/viewer/Viewer.js) for everything else. Without src nothing loads: a page drives `viewer` itself (embed.html).
 
 const STYLE = `
 :host { display: block; position: relative; width: 300px; height: 150px; contain: strict; }
@@ -40,7 +42,7 @@ canvas { display: block; width: 100%; height: 100%; touch-action: none; outline:
 .poster[hidden], .message[hidden] { display: none; }
 .message { position: absolute; left: 8px; right: 8px; bottom: 8px; font: 13px/1.4 system-ui, sans-serif;
   color: #f0f0f0; background: rgb(20 22 26 / 80%); padding: 6px 10px; border-radius: 4px; }
-`;
+${HOTSPOT_STYLE}`;
 
 let sheet = null;
 /** STYLE as one constructed sheet, shared by every element (made on first use: not at import). */
@@ -150,6 +152,11 @@ export class SpmmViewerElement extends HTMLElement {
 		applyCameraAttributes(this, viewer, ["camera-controls"]);
 		// A click or tap, not a drag: what is under it (src/viewer/pickModel.js), misses too.
 		this.stopTaps = watchTaps(this.canvas, (x, y) => this.#emit("select", viewer.pick(x, y)));
+		// Above the canvas, below the poster and the message (issue 17).
+		this.hotspotLayer = new HotspotLayer(this.shadowRoot, viewer, {
+			onClick: (id) => this.#emit("hotspot-click", { id }),
+		});
+		this.shadowRoot.insertBefore(this.shadowRoot.lastChild, this.posterImage);
 		this.#updatePoster();
 		if (this.getAttribute("loading") === "lazy") {
 			this.observer = new IntersectionObserver((entries) => {
@@ -176,6 +183,31 @@ export class SpmmViewerElement extends HTMLElement {
 		}
 		if (name === "poster" || name === "reveal") this.#updatePoster();
 		else if (this.loaded) this.#applyAttributes([name]);
+	}
+
+	/**
+	 * Adds a hotspot, or replaces the one of that id: a world point [x, y, z] (m), an optional normal
+	 * (it shows only while it faces the camera) and a label shown as text. Returns {id, position,
+	 * normal, label, visible, x, y} (x, y: CSS pixels in the element). Throws an Error naming the
+	 * field (src/element/readHotspot.js).
+	 */
+	addHotspot(spec) {
+		return this.#hotspots().add(spec);
+	}
+
+	/** Removes a hotspot; whether there was one. */
+	removeHotspot(id) {
+		return this.#hotspots().remove(id);
+	}
+
+	/** The hotspots, as addHotspot returns them, in the order they were added. */
+	hotspots() {
+		return this.#hotspots().list();
+	}
+
+	#hotspots() {
+		if (!this.hotspotLayer) throw new Error("spmm-viewer: no viewer (WebGL2 did not start), so no hotspots");
+		return this.hotspotLayer;
 	}
 
 	/** The camera's {theta, phi, radius} (radians, metres), as model-viewer's getCameraOrbit. */

@@ -42,3 +42,22 @@ export function allowedOrigins({ own, param, meta }) {
 	}
 	return { origins: [...origins], rejected };
 }
+
+/**
+ * The origin to post the viewer's own messages (ready, events) to: its parent's, when that is
+ * allowed; null while it is not known (issue 17: posting to every allowed origin put a console
+ * warning on the host for each origin that was not its own). The browser's word first
+ * (`location.ancestorOrigins[0]`, Chromium and Safari): then only it. Else (Firefox) the
+ * referrer's origin, which is the parent's when the parent set the frame's src (the default
+ * referrer policy keeps the origin). Else null, and embed.html learns it from the parent's first
+ * command (its replies go to the sender's origin anyway).
+ */
+export function parentOrigin({ ancestorOrigins, referrer, origins }) {
+	const allowed = new Set(origins);
+	const known = (text) => {
+		const origin = normalizeOrigin(text);
+		return origin !== null && allowed.has(origin) ? origin : null;
+	};
+	if (ancestorOrigins && ancestorOrigins.length > 0) return known(ancestorOrigins[0]);
+	return referrer ? known(referrer) : null;
+}

@@ -33,13 +33,17 @@ export function transferablesOf(result) {
  * the queue (and the reply to whatever follows) stays short.
  *
  * @param {{api: Record<string, Function>, origins: string[],
- *   screenshotPixels?: (args: object) => number}} options - origins: allowedOrigins';
- *   screenshotPixels: the pixels a screenshot's args ask for (default: width × height, the
- *   largest canvas for a missing one)
+ *   screenshotPixels?: (args: object) => number,
+ *   onCommand?: (from: {origin: string, source: object, version: number}) => void}} options -
+ *   origins: allowedOrigins'; screenshotPixels: the pixels a screenshot's args ask for (default:
+ *   width × height, the largest canvas for a missing one); onCommand: called for each well-formed
+ *   command of an allowed origin, before it runs (embed.html learns the parent's origin and
+ *   version from it)
  */
 export function createDispatcher({
 	api,
 	origins,
+	onCommand = () => {},
 	screenshotPixels = ({ width = CANVAS_MAX_SIZE, height = CANVAS_MAX_SIZE }) => width * height,
 }) {
 	const allowed = new Set(origins);
@@ -58,12 +62,21 @@ export function createDispatcher({
 			}
 			const message = parseMessage(data);
 			if (message.kind === "ignore") return Promise.resolve({ status: "ignored", reason: message.reason });
+			if (message.kind === "command") onCommand({ origin, source, version: message.version });
 			if (message.kind === "error") {
-				send(source, origin, errorReply(message.id, message.error.code, message.error.message));
+				send(
+					source,
+					origin,
+					errorReply(message.id, message.error.code, message.error.message, message.version),
+				);
 				return Promise.resolve({ status: "refused", reason: message.error.message });
 			}
 			if (typeof api[message.command] !== "function") {
-				send(source, origin, errorReply(message.id, "unknown-command", `unknown command ${message.command}`));
+				send(
+					source,
+					origin,
+					errorReply(message.id, "unknown-command", `unknown command ${message.command}`, message.version),
+				);
 				return Promise.resolve({ status: "refused", reason: "not implemented" });
 			}
 			const pixels = message.command === "screenshot" ? screenshotPixels(message.args) : 0;
@@ -78,7 +91,7 @@ export function createDispatcher({
 					send(
 						source,
 						origin,
-						errorReply(message.id, "busy", `screenshot: ${over}; ask again after a reply`),
+						errorReply(message.id, "busy", `screenshot: ${over}; ask again after a reply`, message.version),
 					);
 					return Promise.resolve({ status: "refused", reason: over });
 				}
@@ -89,9 +102,10 @@ export function createDispatcher({
 				try {
 					if (pixels) await nextTask();
 					const result = await api[message.command](message.args);
-					send(source, origin, replyMessage(message.id, result), transferablesOf(result));
+					send(source, origin, replyMessage(message.id, result, message.version), transferablesOf(result));
 				} catch (error) {
-					send(source, origin, errorReply(message.id, error?.code ?? "failed", error?.message ?? error));
+					const code = error?.code ?? "failed";
+					send(source, origin, errorReply(message.id, code, error?.message ?? error, message.version));
 				} finally {
 					if (message.command === "screenshot") {
 						pending.screenshots--;

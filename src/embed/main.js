@@ -1,8 +1,18 @@
 import { defineSpmmViewer } from "../element/SpmmViewerElement.js";
 import { createViewerApi } from "../viewer/viewerApi.js";
-import { allowedOrigins } from "./allowedOrigins.js";
+import { allowedOrigins, parentOrigin } from "./allowedOrigins.js";
 import { createDispatcher } from "./createDispatcher.js";
-import { EVENTS, eventMessage, readyMessage } from "./protocolMessages.js";
+import {
+	EVENTS,
+	eventMessage,
+	PROTOCOL_VERSION,
+	readyMessage,
+	VERSION_2_EVENTS,
+} from "./protocolMessages.js";
+import { throttle } from "./throttle.js";
+
+/** The shortest time between two camerachange messages (ms): ten a second, however fast the frames. */
+export const CAMERA_CHANGE_MS = 100;
 
 // Entry of embed.html, the viewer for iframes (docs/embedding.md): a <spmm-viewer> without src filling
 // the frame (one viewer, not three: issue 16), whose Viewer is driven by postMessage commands from the
@@ -25,10 +35,19 @@ const { origins, rejected } = allowedOrigins({
 if (rejected.length) console.warn(`embed.html: origins not allowed: ${rejected.join(", ")}`);
 
 const framed = window.parent !== window;
-/** Posts to the parent once per allowed origin: the browser delivers only the copy whose origin matches. */
+/**
+ * The parent: its origin (null until known: src/embed/allowedOrigins.js parentOrigin) and the
+ * version it speaks (that of its last command; the viewer's until it sends one). Issue 17.
+ */
+const parent = {
+	origin: framed
+		? parentOrigin({ ancestorOrigins: location.ancestorOrigins, referrer: document.referrer, origins })
+		: null,
+	version: PROTOCOL_VERSION,
+};
+/** Posts to the parent at its origin only, so that no other origin's copy makes a console warning. */
 function toParent(message) {
-	if (!framed) return;
-	for (const origin of origins) window.parent.postMessage(message, origin);
+	if (framed && parent.origin) window.parent.postMessage(message, parent.origin);
 }
 
 // The element fills the frame (embed.css); its viewer follows its box and the device pixel ratio,
@@ -86,7 +105,7 @@ function start(viewer, canvas) {
 
 	// --- the protocol -------------------------------------------------------------------------------
 
-	const api = createViewerApi(viewer);
+	const api = createViewerApi(viewer, { hotspots: element.hotspotLayer });
 	window.spmm = api;
 	window.spmmViewer = viewer;
 
@@ -94,6 +113,11 @@ function start(viewer, canvas) {
 		api,
 		origins,
 		screenshotPixels: ({ width = viewer.width, height = viewer.height }) => width * height,
+		onCommand: ({ origin, source, version }) => {
+			if (source !== window.parent) return; // another window of an allowed origin: replies only
+			parent.origin = origin;
+			parent.version = version;
+		},
 	});
 	window.addEventListener("message", (event) => {
 		dispatcher.handle(event).then(({ status, reason }) => {
@@ -101,9 +125,25 @@ function start(viewer, canvas) {
 				console.debug(`embed.html: ignored ${reason}`);
 		});
 	});
+	// The events, in the parent's version; version 2's only to a parent that speaks it.
+	const post = (name, detail) => {
+		if (parent.version < 2 && VERSION_2_EVENTS.includes(name)) return;
+		toParent(eventMessage(name, detail ?? {}, parent.version));
+	};
+	const cameraChange = throttle((detail) => post("camerachange", detail), CAMERA_CHANGE_MS);
+	const sources = { select: [element, "select"], hotspotclick: [element, "hotspot-click"] };
 	for (const name of EVENTS) {
-		const source = name === "select" ? element : viewer; // a click or tap is the element's event
-		source.addEventListener(name, (event) => toParent(eventMessage(name, event.detail ?? {})));
+		const [source, type] = sources[name] ?? [viewer, name]; // a click or tap is the element's event
+		if (name === "camerachange") {
+			source.addEventListener(type, (event) => cameraChange(event.detail));
+		} else if (name === "camerastop") {
+			source.addEventListener(type, (event) => {
+				cameraChange.flush(); // the last change, then the stop
+				post(name, event.detail);
+			});
+		} else {
+			source.addEventListener(type, (event) => post(name, event.detail));
+		}
 	}
 	toParent(readyMessage(dispatcher.commands));
 

@@ -1,6 +1,8 @@
 import sceneSchema from "../../schemas/scene.schema.json";
+import { readHotspot } from "../element/readHotspot.js";
 import { checkUrlScheme } from "../material/checkUrlScheme.js";
 import { EDIT_NAMES } from "../material/knobs.js";
+import { EASINGS } from "../viewer/cameraMath.js";
 import { LIGHTING_FIELDS } from "../viewer/validateLighting.js";
 import { firstFailure, schemaPiece, validateScene } from "../viewer/validateScene.js";
 import { validateCamera, validateLight, validatePlacement } from "../viewer/validateSceneValues.js";
@@ -32,7 +34,17 @@ export const COMMANDS = Object.freeze([
 	"screenshot",
 	"getStats",
 	"getScene",
+	// Version 2 (issue 17).
+	"getCamera",
+	"getMaterialList",
+	"setBackground",
+	"removeModel",
+	"addHotspot",
+	"removeHotspot",
 ]);
+
+/** The types a screenshot may be written as (toBlob's mimeType; issue 17). */
+export const SCREENSHOT_TYPES = Object.freeze(["image/png", "image/jpeg", "image/webp"]);
 
 /** The longest animated camera move a command may ask for (ms). */
 export const MAX_MOVE_MS = 10_000;
@@ -66,6 +78,7 @@ const SCHEMAS = {
 		properties: {
 			...s.properties.camera.properties,
 			durationMs: { type: "number", minimum: 0, maximum: MAX_MOVE_MS },
+			easing: { enum: Object.keys(EASINGS) },
 		},
 	})),
 	setLights: schemaPiece((s) => only({ lights: s.properties.lights }, ["lights"])),
@@ -83,8 +96,20 @@ const SCHEMAS = {
 		const edits = Object.fromEntries(EDIT_NAMES.map((name) => [name, properties[name]]));
 		return only({ id, ...edits, families }, ["id"]);
 	}),
-	// samples: of the converged picture it shows (default: the viewer's; docs/rendering.md).
-	screenshot: schemaPiece((s) => only({ ...s.properties.canvas.properties, samples: s.properties.samples })),
+	// samples: of the converged picture it shows (default: the viewer's; docs/rendering.md); the
+	// file's type and quality, 16 bits (PNG only) and a transparent background (issue 17).
+	screenshot: schemaPiece((s) =>
+		only({
+			...s.properties.canvas.properties,
+			samples: s.properties.samples,
+			mimeType: { enum: SCREENSHOT_TYPES },
+			quality: { type: "number", minimum: 0, maximum: 1 },
+			bitDepth: { enum: [8, 16] },
+			transparent: { type: "boolean" },
+		}),
+	),
+	setBackground: schemaPiece((s) => only({ background: s.properties.background }, ["background"])),
+	id: schemaPiece((s) => only({ id: s.definitions.id }, ["id"])),
 	setSamples: schemaPiece((s) =>
 		only({ samples: s.properties.samples, frameBudgetMs: s.properties.frameBudgetMs }),
 	),
@@ -157,7 +182,15 @@ const VALUE_CHECKS = {
 			validateLight(l, `lights/${i}`);
 		}),
 	setQuality: () => {},
-	screenshot: () => {},
+	screenshot: (args) => {
+		const type = args.mimeType ?? "image/png";
+		if (args.bitDepth === 16 && type !== "image/png")
+			throw new Error(`field bitDepth: 16 bits only with image/png, not ${type}`);
+		if (args.transparent && type === "image/jpeg") throw new Error("field transparent: JPEG has no alpha");
+		if (args.quality !== undefined && type === "image/png")
+			throw new Error("field quality: for image/jpeg and image/webp; PNG is lossless");
+	},
+	setBackground: () => {},
 };
 
 function exactlyOne(command, args, a, b) {
@@ -255,7 +288,30 @@ const VALIDATIONS = {
 		return args;
 	},
 };
-for (const name of ["assignMaterial", "setCamera", "setLights", "setQuality", "screenshot"]) {
+VALIDATIONS.addHotspot = (args) => {
+	refuseNonJSON("addHotspot", args);
+	try {
+		readHotspot(args, "addHotspot"); // its messages name the command and the field
+	} catch (error) {
+		throw new ProtocolError("bad-args", error.message);
+	}
+	return args;
+};
+for (const name of ["removeModel", "removeHotspot"]) {
+	VALIDATIONS[name] = (args) => {
+		refuseNonJSON(name, args);
+		validatePiece(name, SCHEMAS.id, args);
+		return args;
+	};
+}
+for (const name of [
+	"assignMaterial",
+	"setCamera",
+	"setLights",
+	"setQuality",
+	"screenshot",
+	"setBackground",
+]) {
 	VALIDATIONS[name] = (args) => {
 		refuseNonJSON(name, args);
 		validatePiece(name, SCHEMAS[name], args);
@@ -263,7 +319,7 @@ for (const name of ["assignMaterial", "setCamera", "setLights", "setQuality", "s
 		return args;
 	};
 }
-for (const name of ["getStats", "getScene"]) {
+for (const name of ["getStats", "getScene", "getCamera", "getMaterialList"]) {
 	VALIDATIONS[name] = (args) => {
 		validatePiece(name, SCHEMAS.none, args);
 		return args;

@@ -1,5 +1,5 @@
 import { Vector3 } from "three";
-import { clampOrbit, easeInOutCubic, interpolateCamera, orbitOf } from "./cameraMath.js";
+import { clampOrbit, DEFAULT_EASING, EASINGS, interpolateCamera, orbitOf } from "./cameraMath.js";
 
 /**
  * OrbitControls' damping at 60 frames a second: the share of the remaining turn applied a frame.
@@ -51,7 +51,7 @@ export class CameraRig {
 	#frame = null; // the pending animation frame's id
 	#timer = null; // the auto-rotation's wake-up
 	#lastTime = null; // of the previous step, ms
-	#move = null; // {from, to, goal, start, durationMs, resolve}
+	#move = null; // {from, to, goal, start, durationMs, ease, resolve}
 	#autoRotate = { ...DEFAULT_AUTO_ROTATE };
 	#idleSince; // ms: when the last interaction or move ended (auto-rotation waits delayMs after it)
 	#blocked = false; // auto-rotation is against an azimuth limit: off until the next interaction
@@ -143,13 +143,17 @@ export class CameraRig {
 	/**
 	 * Moves the camera to `position` and `target` ([x, y, z], metres; absent: where they are) and
 	 * field of view `fovDeg`, clamped by the controls' limits. Without `durationMs` at once; with it,
-	 * eased (easeInOutCubic) over that many milliseconds, orbit-wise about a target that moves
-	 * linearly, ending exactly where the move at once would. Resolves true when the move ends, false
-	 * when a user interaction, another move or dispose cancels it. Any glide stops first.
+	 * eased (`easing`, one of EASINGS of src/viewer/cameraMath.js; ease-in-out by default) over that
+	 * many milliseconds, orbit-wise about a target that moves linearly, ending exactly where the move
+	 * at once would. Resolves true when the move ends, false when a user interaction, another move or
+	 * dispose cancels it. Any glide stops first.
 	 */
-	moveTo({ position, target, fovDeg }, durationMs = 0) {
+	moveTo({ position, target, fovDeg }, durationMs = 0, easing = DEFAULT_EASING) {
 		if (typeof durationMs !== "number" || !(durationMs >= 0 && durationMs <= MAX_DURATION_MS)) {
 			throw new Error(`setCamera: durationMs ${durationMs} is not a number from 0 to ${MAX_DURATION_MS}`);
+		}
+		if (!Object.hasOwn(EASINGS, easing)) {
+			throw new Error(`setCamera: easing ${easing} is not one of ${Object.keys(EASINGS).join(", ")}`);
 		}
 		this.#cancelMove(false);
 		this.#stopGlide();
@@ -169,7 +173,10 @@ export class CameraRig {
 		);
 		to.orbit = clampOrbit(to.orbit, this.controls);
 		return new Promise((resolve) => {
-			this.#move = { from, to, goal, start: this.#clock.now(), durationMs, resolve };
+			this.#move = { from, to, goal, start: this.#clock.now(), durationMs, ease: EASINGS[easing], resolve };
+			// The motion starts with the move, even one whose first frame comes after its end (a slow
+			// machine): a camerastart and a camerastop bracket every animated move (issue 17).
+			this.#setMoving(true);
 			this.#wake();
 		});
 	}
@@ -211,6 +218,10 @@ export class CameraRig {
 		}
 		const gliding = this.#settleGlide();
 		const changed = this.#changed();
+		const going = this.#dragging || gliding || this.#move !== null || (rotating && changed);
+		const moving = this.#dragging || this.#move !== null || (changed && going);
+		// A motion starts before its first change and stops after its last (issue 17's camera events).
+		if (moving) this.#setMoving(true);
 		if (changed) {
 			this.#keep();
 			this.requestRender();
@@ -218,8 +229,7 @@ export class CameraRig {
 			this.#restore(); // undo float round-off of the update: the accumulation's camera stays exact
 		}
 		if (rotating && !changed) this.#blocked = true; // against an azimuth limit
-		const going = this.#dragging || gliding || this.#move !== null || (rotating && changed);
-		this.#setMoving(this.#dragging || this.#move !== null || (changed && going));
+		if (!moving) this.#setMoving(false);
 		if (!this.#moving) this.#userGlide = false;
 		if (going) {
 			this.#frame = this.#clock.requestFrame(() => this.#step());
@@ -240,7 +250,7 @@ export class CameraRig {
 			move.resolve(true);
 			return true;
 		}
-		const c = interpolateCamera(move.from, move.to, easeInOutCubic(s), this.controls);
+		const c = interpolateCamera(move.from, move.to, move.ease(s), this.controls);
 		this.camera.position.fromArray(c.position);
 		this.controls.target.fromArray(c.target);
 		if (c.fovDeg !== this.camera.fov) {

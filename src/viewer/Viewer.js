@@ -15,7 +15,6 @@ import {
 	WebGLRenderer,
 } from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
-import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import constants from "../../schemas/constants.json" with { type: "json" };
 import { parseEnvironment, prepareEnvironment } from "../environment/parseEnvironment.js";
 import { DEFAULT_ENVIRONMENT_LIGHTS, MAX_LIGHTS } from "../material/constants.js";
@@ -35,7 +34,10 @@ import {
 	resolveLimits,
 	UNLIMITED,
 } from "./cameraMath.js";
+import { createGltfLoader } from "./createGltfLoader.js";
+import { displayPixels } from "./displayPixels.js";
 import { EnvironmentLighting } from "./EnvironmentLighting.js";
+import { checkScreenshotOptions, dataUrlBytes, encodePng16, toRgba16 } from "./encodeImage.js";
 import { DEFAULT_FRAME_BUDGET_MS, governFrame, initialGovernor, MAX_RENDER_SCALE } from "./frameGovernor.js";
 import { jitter } from "./jitter.js";
 import { loadEnvironment, STUDIO_ENVIRONMENT_URL } from "./loadEnvironment.js";
@@ -163,14 +165,26 @@ export class Viewer extends EventTarget {
 		canvas.tabIndex = 0; // focusable, so that the keyboard reaches the controls
 		this.controls.listenToKeyEvents(canvas); // arrow keys pan when the canvas has focus
 		canvas.addEventListener("keydown", (event) => this.#keyZoom(event)); // + and − zoom (issue 16)
-		this.controls.addEventListener("change", () => this.requestRender());
+		this.controls.addEventListener("change", () => {
+			this.requestRender();
+			this.#cameraEvent("camerachange");
+		});
 		// Damping, animated moves and auto-rotation (issue 16; src/viewer/CameraRig.js). Orbit, pan,
 		// wheel zoom, their damped glide, moves and auto-rotation are interactions; a wheel zoom's
 		// ticks each start and end at once, so the end counts after a short tail.
+		//
+		// The camera's events (issue 17: a CAD host follows the view): "camerastart" and "camerastop"
+		// bracket a motion (a drag and its glide, a move, auto-rotation), "camerachange" comes with
+		// every change of the camera (each frame of a motion; once for a move at once), each with
+		// {position, target, fovDeg, source}. embed.html throttles camerachange for its parent.
 		this.cameraRig = new CameraRig(this.controls, {
-			requestRender: () => this.requestRender(),
+			requestRender: () => {
+				this.requestRender();
+				this.#cameraEvent("camerachange");
+			},
 			onMotion: (moving) => {
 				clearTimeout(this.interactionTimer);
+				this.#cameraEvent(moving ? "camerastart" : "camerastop");
 				if (moving) this.setInteracting(true);
 				else this.interactionTimer = setTimeout(() => this.setInteracting(false), INTERACTION_TAIL_MS);
 			},
@@ -343,6 +357,22 @@ export class Viewer extends EventTarget {
 		}
 	}
 
+	/** A camera event (see the constructor) with the camera now and what moves it. */
+	#cameraEvent(type) {
+		const source = this.cameraRig?.source ?? "none";
+		this.dispatchEvent(new CustomEvent(type, { detail: { ...this.getCamera(), source } }));
+	}
+
+	/** The camera as a scene holds it: {position, target, fovDeg} (metres, rounded to µm; degrees). */
+	getCamera() {
+		const round = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
+		return {
+			position: round(this.camera.position),
+			target: round(this.controls.target),
+			fovDeg: this.camera.fov,
+		};
+	}
+
 	/** The current state as a scene description (what loadScene reads). */
 	getScene() {
 		const round = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
@@ -388,11 +418,7 @@ export class Viewer extends EventTarget {
 				direction: [...l.direction],
 				color: [...l.color],
 			})),
-			camera: {
-				position: round(this.camera.position),
-				target: round(this.controls.target),
-				fovDeg: this.camera.fov,
-			},
+			camera: this.getCamera(),
 			quality: this.quality,
 			...(Object.keys(this.knobs).length ? { knobs: { ...this.knobs } } : {}),
 			samples: this.samples,
@@ -465,7 +491,7 @@ export class Viewer extends EventTarget {
 		const where = url ?? `model ${id}`;
 		let gltf;
 		try {
-			gltf = await new GLTFLoader().parseAsync(data, url ? new URL(".", url).href : "");
+			gltf = await createGltfLoader(this.renderer).parseAsync(data, url ? new URL(".", url).href : "");
 		} catch (error) {
 			throw new Error(`${where}: not a readable glTF/GLB model (${error.message})`, { cause: error });
 		}
@@ -1099,17 +1125,17 @@ export class Viewer extends EventTarget {
 	/**
 	 * Moves the camera (position and target [x, y, z] in metres, fovDeg; any of them), clamped by
 	 * the camera's limits (setCameraLimits). With `durationMs` it eases there over that many
-	 * milliseconds, orbit-wise (src/viewer/CameraRig.js); a user interaction or another move
-	 * cancels it. Returns a Promise: true when the camera is there (at once without a duration),
+	 * milliseconds, orbit-wise (src/viewer/CameraRig.js), along `easing` (src/viewer/cameraMath.js
+	 * EASINGS); a user interaction or another move cancels it. Returns a Promise: true when the camera is there (at once without a duration),
 	 * false when the move was cancelled.
 	 */
-	setCamera({ position, target, fovDeg, durationMs = 0 }) {
+	setCamera({ position, target, fovDeg, durationMs = 0, easing }) {
 		try {
 			validateCamera({ position, target }, "");
 		} catch (error) {
 			throw new Error(`setCamera: ${error.message}`);
 		}
-		return this.cameraRig.moveTo({ position, target, fovDeg }, durationMs);
+		return this.cameraRig.moveTo({ position, target, fovDeg }, durationMs, easing);
 	}
 
 	/**
@@ -1449,9 +1475,24 @@ export class Viewer extends EventTarget {
 		this.requestRender();
 	}
 
-	/** PNG bytes of the mean of `samples` fresh samples at exactly width × height pixels. */
-	async screenshot({ width = this.width, height = this.height, samples = this.samples } = {}) {
+	/**
+	 * The encoded file (a Uint8Array) of the mean of `samples` fresh samples at exactly width ×
+	 * height pixels. `mimeType` "image/png", "image/jpeg" or "image/webp" with `quality` 0…1 (as
+	 * canvas.toBlob); `bitDepth` 16 (PNG only): the display pass read from a float target, not the
+	 * 8-bit canvas; `transparent`: this shot over no background (alpha is the coverage), the
+	 * background set back after (issue 17, "Screenshot parity"; src/viewer/encodeImage.js).
+	 */
+	async screenshot({
+		width = this.width,
+		height = this.height,
+		samples = this.samples,
+		mimeType = "image/png",
+		quality,
+		bitDepth = 8,
+		transparent = false,
+	} = {}) {
 		checkSamples(samples, "screenshot");
+		checkScreenshotOptions({ mimeType, quality, bitDepth, transparent });
 		// A lost context draws nothing: toDataURL would give a blank picture without an error.
 		if (this.contextLost || this.renderer.getContext().isContextLost()) {
 			throw Object.assign(
@@ -1459,21 +1500,48 @@ export class Viewer extends EventTarget {
 				{ code: "context-lost" },
 			);
 		}
-		const old = { width: this.width, height: this.height, pixelRatio: this.renderer.getPixelRatio() };
+		const old = {
+			width: this.width,
+			height: this.height,
+			pixelRatio: this.renderer.getPixelRatio(),
+			background: this.background,
+		};
 		// At pixel ratio 1, so a device pixel ratio of 2 does not double the picture (embed.html).
 		const resize = width !== old.width || height !== old.height || old.pixelRatio !== 1;
 		if (resize) {
 			this.renderer.setPixelRatio(1);
 			this.setSize(width, height);
 		}
-		this.renderSamples(samples);
-		const url = this.canvas.toDataURL("image/png"); // same task as the render: no preserved buffer needed
-		if (resize) {
-			this.renderer.setPixelRatio(old.pixelRatio);
-			this.setSize(old.width, old.height);
+		if (transparent) {
+			this.background = "transparent";
+			this.#applyBackground();
 		}
-		const binary = atob(url.slice(url.indexOf(",") + 1));
-		return Uint8Array.from(binary, (c) => c.charCodeAt(0));
+		let result;
+		try {
+			this.renderSamples(samples);
+			// Same task as the render: no preserved drawing buffer needed.
+			result =
+				bitDepth === 16
+					? displayPixels(this.accumulator, this.scene.background, {
+							transparent: this.background === "transparent",
+						})
+					: dataUrlBytes(this.canvas.toDataURL(mimeType, quality), mimeType);
+		} finally {
+			if (transparent) {
+				this.background = old.background;
+				this.#applyBackground();
+				this.requestRender();
+			}
+			if (resize) {
+				this.renderer.setPixelRatio(old.pixelRatio);
+				this.setSize(old.width, old.height);
+			}
+		}
+		if (bitDepth === 8) return result;
+		const straight = toRgba16(result.data, result.width, result.height, {
+			premultiplied: transparent || old.background === "transparent",
+		});
+		return encodePng16(result.width, result.height, straight);
 	}
 
 	getStats() {

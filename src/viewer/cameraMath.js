@@ -196,6 +196,21 @@ export function easeInOutCubic(t) {
 	return s < 0.5 ? 4 * s * s * s : 1 - (-2 * s + 2) ** 3 / 2;
 }
 
+const clamp01 = (t) => Math.min(1, Math.max(0, t));
+
+/**
+ * The easings of an animated camera move (setCamera's `easing`, issue 17), each 0 at 0 and 1 at 1
+ * (t clamped to [0, 1]): CSS's names, cubic curves (as the Sketchfab Viewer API's and
+ * model-viewer's moves ease), "ease-in-out" by default.
+ */
+export const EASINGS = Object.freeze({
+	linear: clamp01,
+	"ease-in": (t) => clamp01(t) ** 3,
+	"ease-out": (t) => 1 - (1 - clamp01(t)) ** 3,
+	"ease-in-out": easeInOutCubic,
+});
+export const DEFAULT_EASING = "ease-in-out";
+
 /**
  * The camera a fraction `s` of the way from `from` to `to` ({target: [x, y, z], orbit, fovDeg}),
  * orbit-wise, not along the straight line through the product: the target and the field of view

@@ -1,5 +1,7 @@
 import { COMMANDS, validateArgs } from "../embed/validateArgs.js";
 import { fetchJSON, urlName } from "../material/fetchFile.js";
+import { firstTier } from "../material/firstTier.js";
+import { knobLimits } from "../material/knobs.js";
 import { MAX_SCENE_BYTES } from "../material/limits.js";
 import { upgradeQuality } from "./upgradeScene.js";
 import { LIGHTING_FIELDS } from "./validateLighting.js";
@@ -16,8 +18,11 @@ import { LIGHTING_FIELDS } from "./validateLighting.js";
  * Relative URLs resolve against `baseUrl` (the page by default); a scene's own URLs against the
  * scene file (or `baseUrl` for a scene given as a document). Args in an older form of the knobs
  * (src/viewer/upgradeScene.js) are read as the current one.
+ *
+ * `hotspots` (issue 17): the layer that shows them (src/element/HotspotLayer.js, the element's);
+ * without one there are no addHotspot and removeHotspot functions.
  */
-export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, fetch } = {}) {
+export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, fetch, hotspots } = {}) {
 	const resolve = (url) => new URL(url, baseUrl).href;
 	const modelSummary = () => [...viewer.models].map(([id, m]) => ({ id, slots: [...m.slots.keys()] }));
 	const materialKnobs = (id) => {
@@ -70,8 +75,67 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 
 		async setCamera(camera) {
 			await viewer.setCamera(camera); // with durationMs: the reply comes when the move ends
-			return viewer.getScene().camera;
+			return viewer.getCamera();
 		},
+
+		async getCamera() {
+			return viewer.getCamera();
+		},
+
+		async setBackground({ background }) {
+			viewer.setBackground(background);
+			return { background: viewer.background };
+		},
+
+		async removeModel({ id }) {
+			if (!viewer.models.has(id)) throw new Error(`removeModel: no model ${id}`);
+			viewer.removeModel(id);
+			return { models: modelSummary() };
+		},
+
+		async getMaterialList() {
+			const slots = [...viewer.models].flatMap(([model, m]) =>
+				[...m.slots.keys()].map((slot) => {
+					const { material = null, scale } = viewer.assignments.get(`${model}/${slot}`) ?? {};
+					const alternatives = viewer.alternatives?.get(`${model}/${slot}`);
+					return {
+						model,
+						slot,
+						material,
+						...(scale !== undefined ? { scale } : {}),
+						...(alternatives ? { alternatives: [...alternatives] } : {}),
+					};
+				}),
+			);
+			const materials = [...viewer.materials].map(([id, m]) => {
+				const { manifest, tier } = m.asset;
+				return {
+					id,
+					url: m.url,
+					name: manifest.name ?? null,
+					// The streaming tiers (issue 16; src/material/firstTier.js): "first", every lobe with its
+					// residual still on its way, then "full"; a material packed without a residual has one.
+					tier,
+					tiers: tier === "first" || firstTier(manifest) ? ["first", "full"] : ["full"],
+					levels: manifest.levels?.length ?? 1,
+					limits: knobLimits(manifest),
+					knobs: viewer.effectiveKnobs(id),
+					ownKnobs: { ...m.knobs },
+					edits: { ...m.edits },
+				};
+			});
+			return { slots, materials };
+		},
+
+		...(hotspots && {
+			async addHotspot(spec) {
+				return hotspots.add(spec);
+			},
+			async removeHotspot({ id }) {
+				if (!hotspots.remove(id)) throw new Error(`removeHotspot: no hotspot ${id}`);
+				return { hotspots: hotspots.list().map((h) => h.id) };
+			},
+		}),
 
 		async setLights({ lights }) {
 			viewer.setLights(lights);
@@ -121,13 +185,31 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 			return { id, ...viewer.materials.get(id).edits, ...materialKnobs(id) };
 		},
 
-		async screenshot({ width = viewer.width, height = viewer.height, samples = viewer.samples }) {
-			const png = await viewer.screenshot({ width, height, samples });
+		// toBlob's options too (issue 17): the file's type, its quality (JPEG, WebP), 16 bits a
+		// channel (PNG) and a transparent background for this picture alone.
+		async screenshot({
+			width = viewer.width,
+			height = viewer.height,
+			samples = viewer.samples,
+			mimeType = "image/png",
+			quality,
+			bitDepth = 8,
+			transparent = false,
+		}) {
+			const file = await viewer.screenshot({
+				width,
+				height,
+				samples,
+				mimeType,
+				quality,
+				bitDepth,
+				transparent,
+			});
 			const bytes =
-				png.byteOffset === 0 && png.byteLength === png.buffer.byteLength
-					? png.buffer
-					: png.buffer.slice(png.byteOffset, png.byteOffset + png.byteLength);
-			return { mimeType: "image/png", width, height, samples, bytes };
+				file.byteOffset === 0 && file.byteLength === file.buffer.byteLength
+					? file.buffer
+					: file.buffer.slice(file.byteOffset, file.byteOffset + file.byteLength);
+			return { mimeType, width, height, samples, bitDepth, transparent, bytes };
 		},
 
 		async getStats() {
@@ -141,7 +223,7 @@ export function createViewerApi(viewer, { baseUrl = globalThis.location?.href, f
 
 	return Object.freeze(
 		Object.fromEntries(
-			COMMANDS.map((name) => [
+			COMMANDS.filter((name) => commands[name]).map((name) => [
 				name,
 				// validateArgs throws synchronously; inside the async function that becomes a rejection.
 				async (args) => commands[name](validateArgs(name, args)),

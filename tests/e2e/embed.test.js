@@ -27,6 +27,12 @@ const COMMANDS = [
 	"screenshot",
 	"getStats",
 	"getScene",
+	"getCamera",
+	"getMaterialList",
+	"setBackground",
+	"removeModel",
+	"addHotspot",
+	"removeHotspot",
 ];
 const MISSING = "no-such"; // in the URLs the tests fail to load on purpose
 
@@ -117,7 +123,14 @@ describe("embed.html and its postMessage protocol", () => {
 
 	it("posts ready to its parent, at the parent's origin, with the commands", () => {
 		expect(ready.origin).toBe(base.origin);
-		expect(ready.message).toEqual({ protocol: "spmm-viewer", version: 1, type: "ready", commands: COMMANDS });
+		// Version 2's ready (issue 17): it reads version 1's commands, which this file sends.
+		expect(ready.message).toEqual({
+			protocol: "spmm-viewer",
+			version: 2,
+			type: "ready",
+			versions: [1, 2],
+			commands: COMMANDS,
+		});
 	});
 
 	it("loads materials by URL and a model by URL and from transferred bytes", async () => {

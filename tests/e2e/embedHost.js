@@ -21,6 +21,7 @@ window.addEventListener("message", (event) => {
 	received.push({
 		origin: event.origin,
 		type: data?.type,
+		version: data?.version,
 		event: data?.event,
 		id: data?.id,
 		detail: data?.detail,
@@ -68,9 +69,10 @@ window.host = {
 		frame.contentWindow.postMessage(data, "*", transfer);
 	},
 	reply,
-	async send(command, args, { transfer = [], timeoutMs } = {}) {
+	/** A command in `version` (1 by default: the tests of version 1 stay as they were; issue 17). */
+	async send(command, args, { transfer = [], timeoutMs, version = 1 } = {}) {
 		const id = `c${nextId++}`;
-		this.post({ protocol: PROTOCOL, version: 1, type: "command", id, command, args }, transfer);
+		this.post({ protocol: PROTOCOL, version, type: "command", id, command, args }, transfer);
 		return reply(id, timeoutMs);
 	},
 	/**
@@ -90,4 +92,10 @@ window.host = {
 	portable,
 };
 
+// size=WxH: the frame's size in CSS pixels (default 160 × 120, embedHost.html).
+const size = /^(\d+)x(\d+)$/.exec(params.get("size") ?? "");
+if (size) {
+	frame.style.width = `${size[1]}px`;
+	frame.style.height = `${size[2]}px`;
+}
 frame.src = params.get("viewer") ?? `/embed.html?origins=${encodeURIComponent(location.origin)}`;

@@ -263,10 +263,11 @@ describe("auto-rotation", () => {
 		const t = rig();
 		t.rig.setAutoRotate({ enabled: true, delayMs: 100 });
 		const move = t.rig.moveTo({ position: [0.1, 0.2, 0.3] }, 1000);
+		expect(t.motion).toEqual([true]); // the move's motion starts with it (issue 17)
 		t.rig.dispose();
 		await expect(move).resolves.toBe(false);
 		expect(t.clock.frames.size + t.clock.timers.size).toBe(0);
 		t.controls.dispatchEvent({ type: "start" });
-		expect(t.motion).toEqual([]);
+		expect(t.motion).toEqual([true]);
 	});
 });

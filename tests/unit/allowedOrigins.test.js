@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { allowedOrigins, normalizeOrigin } from "../../src/embed/allowedOrigins.js";
+import { allowedOrigins, normalizeOrigin, parentOrigin } from "../../src/embed/allowedOrigins.js";
 
 // The origin policy (src/embed/allowedOrigins.js): the page's own origin, the origins parameter,
 // the deployment's meta list capping it, and what is not an http(s) origin dropped.
@@ -45,5 +45,28 @@ describe("allowed origins", () => {
 		expect(normalizeOrigin("http://127.0.0.1:8080")).toBe("http://127.0.0.1:8080");
 		expect(normalizeOrigin("null")).toBeNull();
 		expect(normalizeOrigin("blob:https://cad.example.com/1")).toBeNull();
+	});
+});
+
+describe("parentOrigin (issue 17: messages to the parent's origin only)", () => {
+	const origins = ["https://viewer.example.com", "https://cad.example.com"];
+	it("takes the browser's ancestor origin when it is allowed, and only it", () => {
+		expect(parentOrigin({ ancestorOrigins: ["https://cad.example.com"], referrer: "", origins })).toBe(
+			"https://cad.example.com",
+		);
+		expect(
+			parentOrigin({
+				ancestorOrigins: ["https://evil.example"],
+				referrer: "https://cad.example.com/",
+				origins,
+			}),
+		).toBeNull();
+	});
+	it("falls back to the referrer's origin, else knows none", () => {
+		expect(
+			parentOrigin({ ancestorOrigins: undefined, referrer: "https://cad.example.com/app?x=1", origins }),
+		).toBe("https://cad.example.com");
+		expect(parentOrigin({ ancestorOrigins: [], referrer: "", origins })).toBeNull();
+		expect(parentOrigin({ referrer: "https://other.example/", origins })).toBeNull();
 	});
 });

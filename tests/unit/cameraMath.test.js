@@ -6,6 +6,7 @@ import {
 	boundingSphere,
 	checkLimits,
 	clampOrbit,
+	EASINGS,
 	easeInOutCubic,
 	framingDistance,
 	interpolateCamera,
@@ -201,6 +202,21 @@ describe("orbits", () => {
 });
 
 describe("easing and interpolation", () => {
+	it.each(Object.keys(EASINGS))("%s goes from 0 to 1, increasing, clamped (issue 17)", (name) => {
+		const ease = EASINGS[name];
+		expect(ease(0)).toBe(0);
+		expect(ease(1)).toBe(1);
+		expect(ease(-3)).toBe(0);
+		expect(ease(7)).toBe(1);
+		for (let i = 1; i <= 100; i++) expect(ease(i / 100)).toBeGreaterThan(ease((i - 1) / 100));
+	});
+
+	it("ease-in starts slow and ease-out ends slow", () => {
+		expect(EASINGS["ease-in"](0.25)).toBeLessThan(0.25);
+		expect(EASINGS["ease-out"](0.25)).toBeGreaterThan(0.25);
+		expect(EASINGS.linear(0.25)).toBe(0.25);
+	});
+
 	it("eases in and out: 0, ½, 1 at 0, ½, 1, level at the ends, symmetric and increasing", () => {
 		expect(easeInOutCubic(0)).toBe(0);
 		expect(easeInOutCubic(0.5)).toBe(0.5);

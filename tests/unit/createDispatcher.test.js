@@ -107,9 +107,29 @@ describe("createDispatcher", () => {
 			["a", false, "bad-args"],
 		]);
 		for (const { message, options } of source.posted) {
-			expect(message).toMatchObject({ protocol: PROTOCOL, version: 1, type: "reply" });
+			expect(message).toMatchObject({ protocol: PROTOCOL, version: PROTOCOL_VERSION, type: "reply" });
 			expect(options.targetOrigin).toBe(PARENT);
 		}
+	});
+
+	it("answers each command in its version and tells onCommand who sent it (issue 17)", async () => {
+		const { api } = fakeApi();
+		const source = fakeWindow();
+		const heard = [];
+		const dispatcher = createDispatcher({ api, origins: [PARENT], onCommand: (from) => heard.push(from) });
+		const send = (data) => dispatcher.handle({ origin: PARENT, source, data });
+		await send(command("getScene", {}, { version: 1, id: "one" }));
+		await send(command("getScene", {}, { version: 2, id: "two" }));
+		await send(command("setCamera", { fovDeg: -1 }, { version: 1, id: "bad" }));
+		expect(source.posted.map((p) => [p.message.id, p.message.version])).toEqual([
+			["one", 1],
+			["two", 2],
+			["bad", 1],
+		]);
+		expect(heard).toEqual([
+			{ origin: PARENT, source, version: 1 },
+			{ origin: PARENT, source, version: 2 },
+		]);
 	});
 
 	it("replies failed when the command throws, and moves result bytes", async () => {

@@ -58,6 +58,8 @@ describe("pickModel", () => {
 		expect(hit.point[0]).toBeCloseTo(0.045, 6);
 		expect(hit.point[1]).toBeCloseTo(0, 6);
 		expect(hit.point[2]).toBeCloseTo(0.01, 6);
+		// The front face's normal, +z, in world space (issue 17's select).
+		expect(hit.normal.map((v) => Number(v.toFixed(6)))).toEqual([0, 0, 1]);
 		// BoxGeometry's +z face: u from 0 (left) to 1, v from 0 (bottom) to 1.
 		expect(hit.uv[0]).toBeCloseTo(0.25, 6);
 		expect(hit.uv[1]).toBeCloseTo(0.5, 6);
@@ -94,6 +96,23 @@ describe("pickModel", () => {
 		expect(pickModel({ camera: c, models, x: 2, y: 2, width: 200, height: 100 })).toBe(NO_PICK);
 		expect(pickModel({ camera: c, models, x: 100, y: 50, width: 0, height: 100 })).toBe(NO_PICK);
 		expect(pickModel({ camera: c, models: new Map(), x: 100, y: 50, width: 200, height: 100 })).toBe(NO_PICK);
-		expect(Object.values(NO_PICK)).toEqual([null, null, null, null, null, null]);
+		expect(Object.values(NO_PICK)).toEqual([null, null, null, null, null, null, null]);
+	});
+
+	it("gives the normal in world space, turned with the model (issue 17)", () => {
+		const c = camera();
+		const m = model({ upper: { x: 0 } });
+		m.root.rotation.y = Math.PI / 2; // the box's +x face now looks along +z... its -x face does
+		const hit = pickModel({
+			camera: c,
+			models: new Map([["shoe", m]]),
+			x: 100,
+			y: 50,
+			width: 200,
+			height: 100,
+		});
+		expect(hit.model).toBe("shoe");
+		expect(hit.normal[2]).toBeCloseTo(1, 6);
+		expect(Math.hypot(...hit.normal)).toBeCloseTo(1, 9);
 	});
 });

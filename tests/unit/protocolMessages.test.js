@@ -8,6 +8,9 @@ import {
 	parseMessage,
 	readyMessage,
 	replyMessage,
+	VERSION_1_EVENTS,
+	VERSION_2_EVENTS,
+	VERSIONS,
 } from "../../src/embed/protocolMessages.js";
 import { COMMANDS } from "../../src/embed/validateArgs.js";
 
@@ -28,6 +31,7 @@ describe("parseMessage", () => {
 		expect(parseMessage(command("setQuality", { quality: "fast" }))).toEqual({
 			kind: "command",
 			id: 7,
+			version: 2,
 			command: "setQuality",
 			args: { quality: "fast" },
 		});
@@ -40,12 +44,12 @@ describe("parseMessage", () => {
 	it.each([
 		["the wrong protocol", { protocol: "other" }, "bad-message", "protocol"],
 		["no protocol", { protocol: undefined }, "bad-message", "protocol"],
-		["a future version", { version: 2 }, "bad-message", "version 2 is not supported"],
+		["a future version", { version: 3 }, "bad-message", "field version: 3 is not supported"],
 		["a version as text", { version: "1" }, "bad-message", "version"],
-		["no version", { version: undefined }, "bad-message", "version missing"],
+		["no version", { version: undefined }, "bad-message", "version: missing"],
 		["the wrong type", { type: "cmd" }, "bad-message", "type"],
 		["an unknown envelope field", { extra: 1 }, "bad-message", "unknown field extra"],
-		["a command that is not text", { command: 3 }, "bad-message", "command must be a string"],
+		["a command that is not text", { command: 3 }, "bad-message", "field command: must be a string"],
 		["an unknown command", { command: "eval" }, "unknown-command", "unknown command eval"],
 		["bad args", { args: { fovDeg: 0 } }, "bad-args", "setCamera: field fovDeg"],
 		["args that are not an object", { args: "fovDeg=30" }, "bad-args", "args must be an object"],
@@ -76,18 +80,54 @@ describe("parseMessage", () => {
 	});
 });
 
+describe("versions (issue 17)", () => {
+	it.each(VERSIONS)("reads commands of version %i and says which", (version) => {
+		expect(parseMessage(command("getCamera", {}, { version }))).toMatchObject({ kind: "command", version });
+	});
+
+	it("answers a malformed message in its own version, an unknown version in the viewer's", () => {
+		const v1 = parseMessage(command("setCamera", { fovDeg: 0 }, { version: 1 }));
+		expect(v1).toMatchObject({ kind: "error", version: 1, error: { code: "bad-args" } });
+		expect(parseMessage(command("getCamera", {}, { version: 9 }))).toMatchObject({
+			kind: "error",
+			version: 2,
+		});
+	});
+
+	it.each([
+		["a hotspot without a position", "addHotspot", { id: "a", label: "x" }, "addHotspot: field position"],
+		[
+			"a hotspot whose label is not text",
+			"addHotspot",
+			{ id: "a", position: [0, 0, 0], label: 3 },
+			"field label",
+		],
+		["a zero normal", "addHotspot", { id: "a", position: [0, 0, 0], normal: [0, 0, 0] }, "field normal"],
+		["an unknown easing", "setCamera", { durationMs: 10, easing: "bounce" }, "setCamera: field easing"],
+		["an unknown background", "setBackground", { background: "red" }, "setBackground: field background"],
+		["removeModel without an id", "removeModel", {}, "removeModel: field (root)"],
+		["a screenshot of 16-bit JPEG", "screenshot", { mimeType: "image/jpeg", bitDepth: 16 }, "field bitDepth"],
+		["an unknown file type", "screenshot", { mimeType: "image/gif" }, "screenshot: field mimeType"],
+	])("refuses %s with the field named", (_, name, args, message) => {
+		const parsed = parseMessage(command(name, args));
+		expect(parsed).toMatchObject({ kind: "error", version: 2, error: { code: "bad-args" } });
+		expect(parsed.error.message).toContain(message);
+	});
+});
+
 describe("message shapes", () => {
-	it("ready lists the commands", () => {
+	it("ready lists the versions it reads and the commands", () => {
 		expect(readyMessage()).toEqual({
 			protocol: PROTOCOL,
-			version: 1,
+			version: 2,
 			type: "ready",
+			versions: [1, 2],
 			commands: [...COMMANDS],
 		});
 	});
 
 	it("replies carry the id and either a result or an error with a known code", () => {
-		expect(replyMessage("a", { x: 1 })).toEqual({
+		expect(replyMessage("a", { x: 1 }, 1)).toEqual({
 			protocol: PROTOCOL,
 			version: 1,
 			type: "reply",
@@ -96,7 +136,8 @@ describe("message shapes", () => {
 			result: { x: 1 },
 		});
 		expect(replyMessage(1, undefined).result).toBeNull();
-		expect(errorReply(1, "bad-args", "no")).toEqual({
+		expect(replyMessage("a", { x: 1 }).version).toBe(2);
+		expect(errorReply(1, "bad-args", "no", 1)).toEqual({
 			protocol: PROTOCOL,
 			version: 1,
 			type: "reply",
@@ -117,7 +158,7 @@ describe("message shapes", () => {
 	});
 
 	it("events have a name and a detail", () => {
-		expect(eventMessage("progress", { loaded: 1, total: 2 })).toEqual({
+		expect(eventMessage("progress", { loaded: 1, total: 2 }, 1)).toEqual({
 			protocol: PROTOCOL,
 			version: 1,
 			type: "event",
@@ -126,5 +167,13 @@ describe("message shapes", () => {
 		});
 		expect(eventMessage("contextlost").detail).toEqual({});
 		expect(() => eventMessage("clicked")).toThrow("unknown event");
+	});
+
+	it("version 2 events go only in version 2 (issue 17)", () => {
+		for (const name of VERSION_2_EVENTS) {
+			expect(eventMessage(name, { id: "a" })).toMatchObject({ version: 2, event: name });
+			expect(() => eventMessage(name, {}, 1)).toThrow("an event of version 2");
+		}
+		for (const name of VERSION_1_EVENTS) expect(eventMessage(name, {}, 1).version).toBe(1);
 	});
 });

@@ -12,7 +12,13 @@ const VALID = {
 	loadModel: { id: "shoe", url: "models/shoe.glb", position: [0, 0, 0], rotationDeg: [0, 90, 0], scale: 1 },
 	loadMaterial: { id: "denim", url: "materials/denim/manifest.json", tint: [1, 0.9, 0.8] },
 	assignMaterial: { model: "shoe", slot: "upper", material: "denim", scale: 2 },
-	setCamera: { position: [0.3, 0.2, 0.3], target: [0, 0.04, 0], fovDeg: 35, durationMs: 400 },
+	setCamera: {
+		position: [0.3, 0.2, 0.3],
+		target: [0, 0.04, 0],
+		fovDeg: 35,
+		durationMs: 400,
+		easing: "linear",
+	},
 	setLights: { lights: [{ direction: [0, 1, 0], color: [1, 1, 1], intensity: 3 }] },
 	setLighting: {
 		environment: {
@@ -31,9 +37,23 @@ const VALID = {
 	setKnobs: { material: "denim", maxLobes: 3, families: ["lambertian"] },
 	setSamples: { samples: 16, frameBudgetMs: 50 },
 	editMaterial: { id: "denim", roughnessScale: 1.5, families: ["lambertian"] },
-	screenshot: { width: 256, height: 128, samples: 4 },
+	screenshot: {
+		width: 256,
+		height: 128,
+		samples: 4,
+		mimeType: "image/webp",
+		quality: 0.9,
+		transparent: true,
+	},
 	getStats: {},
 	getScene: {},
+	// Version 2 (issue 17).
+	getCamera: {},
+	getMaterialList: {},
+	setBackground: { background: "transparent" },
+	removeModel: { id: "shoe" },
+	addHotspot: { id: "toe", position: [0.1, 0.02, 0], normal: [1, 0, 0], label: "Toe cap <b>not bold</b>" },
+	removeHotspot: { id: "toe" },
 };
 
 describe("validateArgs", () => {

@@ -101,7 +101,8 @@ function fakeFetch(responses) {
 describe("createViewerApi", () => {
 	it("has one frozen async function per protocol command", () => {
 		const api = createViewerApi(fakeViewer(), { baseUrl: BASE });
-		expect(Object.keys(api)).toEqual([...COMMANDS]);
+		// The hotspot commands come with a layer to show them (the element's): none here.
+		expect(Object.keys(api)).toEqual(COMMANDS.filter((name) => !name.endsWith("Hotspot")));
 		expect(Object.isFrozen(api)).toBe(true);
 	});
 
@@ -188,9 +189,10 @@ describe("createViewerApi", () => {
 		expect(shot.bytes).toBeInstanceOf(ArrayBuffer);
 		expect(shot.bytes.byteLength).toBe(8);
 		expect(await api.screenshot({ samples: 3 })).toMatchObject({ width: 160, samples: 3 });
+		const file = { mimeType: "image/png", quality: undefined, bitDepth: 8, transparent: false };
 		expect(viewer.calls).toEqual([
-			["screenshot", { width: 64, height: 120, samples: 64 }],
-			["screenshot", { width: 160, height: 120, samples: 3 }],
+			["screenshot", { width: 64, height: 120, samples: 64, ...file }],
+			["screenshot", { width: 160, height: 120, samples: 3, ...file }],
 		]);
 	});
 
@@ -262,5 +264,77 @@ describe("createViewerApi", () => {
 		await expect(api.editMaterial({ id: "silk", families: ["ward"] })).rejects.toThrow(
 			"editMaterial: no material silk",
 		);
+	});
+
+	it("answers version 2's getters and setters (issue 17)", async () => {
+		const viewer = fakeViewer();
+		Object.assign(viewer, {
+			background: "#20242a",
+			getCamera: () => ({ position: [0, 0, 1], target: [0, 0, 0], fovDeg: 30 }),
+			setBackground(background) {
+				calls.push(["setBackground", background]);
+				this.background = background;
+			},
+			removeModel(id) {
+				calls.push(["removeModel", id]);
+				this.models.delete(id);
+			},
+			effectiveKnobs: () => ({ maxLobes: 3 }),
+		});
+		const { calls } = viewer;
+		const manifest = {
+			name: "Denim",
+			model: { families: ["lambertian"], maxLobes: 3, residual: "none", lpcaComponents: 0 },
+			textures: {},
+		};
+		viewer.models.set("shoe", {
+			slots: new Map([
+				["upper", []],
+				["sole", []],
+			]),
+		});
+		viewer.materials.set("denim", { url: "d.json", asset: { manifest, tier: "full" }, knobs: {}, edits: {} });
+		viewer.assignments.set("shoe/upper", { model: "shoe", slot: "upper", material: "denim", scale: 2 });
+		const api = createViewerApi(viewer, { baseUrl: BASE });
+		expect(await api.getCamera()).toEqual({ position: [0, 0, 1], target: [0, 0, 0], fovDeg: 30 });
+		expect(await api.setBackground({ background: "transparent" })).toEqual({ background: "transparent" });
+		const list = await api.getMaterialList();
+		expect(list.slots).toEqual([
+			{ model: "shoe", slot: "upper", material: "denim", scale: 2 },
+			{ model: "shoe", slot: "sole", material: null },
+		]);
+		expect(list.materials).toEqual([
+			expect.objectContaining({
+				id: "denim",
+				name: "Denim",
+				tier: "full",
+				tiers: ["full"],
+				knobs: { maxLobes: 3 },
+				limits: expect.objectContaining({ maxLobes: 3, residual: ["none"] }),
+			}),
+		]);
+		expect(await api.removeModel({ id: "shoe" })).toEqual({ models: [] });
+		await expect(api.removeModel({ id: "shoe" })).rejects.toThrow("removeModel: no model shoe");
+		expect(calls.filter((c) => c[0] !== "setCamera")).toEqual([
+			["setBackground", "transparent"],
+			["removeModel", "shoe"],
+		]);
+	});
+
+	it("has hotspot commands with a layer, which checks them", async () => {
+		const added = new Map();
+		const hotspots = {
+			add: (spec) => added.set(spec.id, spec) && { ...spec, visible: true },
+			remove: (id) => added.delete(id),
+			list: () => [...added.values()],
+		};
+		const api = createViewerApi(fakeViewer(), { baseUrl: BASE, hotspots });
+		expect(await api.addHotspot({ id: "toe", position: [0, 0, 0], label: "Toe" })).toMatchObject({
+			id: "toe",
+			visible: true,
+		});
+		await expect(api.addHotspot({ id: "toe", position: [0, 0] })).rejects.toMatchObject({ code: "bad-args" });
+		expect(await api.removeHotspot({ id: "toe" })).toEqual({ hotspots: [] });
+		await expect(api.removeHotspot({ id: "toe" })).rejects.toThrow("no hotspot toe");
 	});
 });
