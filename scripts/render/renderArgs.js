@@ -3,6 +3,7 @@ import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
 import { parseArgs } from "node:util";
 import { EXIT, fail } from "./exitCodes.js";
+import { FORMAT_NAMES, LOSSY } from "./outputFormat.js";
 
 // The command line of npm run render: its options, their checks and the usage text.
 
@@ -24,6 +25,7 @@ export function qualityPresets() {
 }
 
 export const usage = () => `usage: npm run render -- SCENE.json OUT.png [options]
+       npm run render -- JOBS.json OUT_DIR/ [options]
        node scripts/render.mjs SCENE.json OUT.png [options]
 
 Renders a scene file (schemas/scene.schema.json) to a PNG in headless Chromium with
@@ -32,6 +34,11 @@ file read (models, materials and what they name) must lie inside the root folder
 file's folder, or --root. http(s) and other absolute URLs are refused. The picture is the
 converged mean of --samples jittered samples per pixel (docs/rendering.md), a fixed sequence:
 the same input gives the same PNG bytes on the same Chromium.
+
+A JOBS.json (a "jobs" list, docs/render.md) renders every job into the folder OUT_DIR with
+one server, one Chromium and one page, and writes OUT_DIR/summary.json; the options below then
+override every job's. It exits 0 when every job passed, else with the highest exit code of a
+failed job.
 
 options:
   --root DIR         serve this folder, which holds the scene file (default: the scene's folder)
@@ -46,13 +53,18 @@ options:
   --exposure X       override the exposure (a multiplier before tone mapping, 0.001-1000)
   --tone-mapping TM  override the tone mapping: ${TONE_MAPPING_NAMES.join(", ")}
   --shadow X         override the contact shadow's intensity, 0-1
+  --format F         the output: ${FORMAT_NAMES.join(", ")} (png16: 16 bits a channel); default: the
+                     output's extension (.png, .jpg, .jpeg, .webp), else png
+  --jpeg-quality Q   the quality of jpeg and webp, 0-1 (default: the browser's, 0.92 and 0.8)
+  --transparent      the same as --background transparent (not with jpeg)
   --dist             render with the built app in dist/ (npm run build first)
   --timeout SECONDS  give up after this long (default ${DEFAULT_TIMEOUT_S})
-  --quiet            no progress lines, only errors
+  --verbose          a line for each step (server, loads, each file fetched, each job)
+  --quiet            nothing but errors (by default: one summary line)
   --help             this text
 
 exit codes:
-  0  the PNG was written
+  0  the image was written (a batch: every job's)
   1  an unexpected error (a bug)
   2  bad usage (arguments, a --root that does not hold the scene)
   3  the scene file is unreadable or invalid, or names a file outside the root (the message names the field)
@@ -107,6 +119,29 @@ function lightingOptions(values) {
 	return options;
 }
 
+/**
+ * --format and --jpeg-quality: {format?, jpegQuality?}. The format is checked against the output's
+ * extension later, where it is known whether the output is a file or a batch's folder.
+ */
+function outputOptions(values, lighting) {
+	const options = {};
+	if (values.format !== undefined) {
+		if (!FORMAT_NAMES.includes(values.format))
+			fail(EXIT.usage, `--format ${values.format}: not one of ${FORMAT_NAMES.join(", ")}`);
+		options.format = values.format;
+	}
+	const quality = numberOption(values, "jpeg-quality", 0, 1);
+	if (quality !== undefined) {
+		// Without --format, a batch's jobs may be of either kind: the quality applies to the lossy ones.
+		if (options.format !== undefined && !LOSSY.includes(options.format))
+			fail(EXIT.usage, `--jpeg-quality: only for ${LOSSY.join(" and ")}, not ${options.format}`);
+		options.jpegQuality = quality;
+	}
+	if (options.format === "jpeg" && lighting.background === "transparent")
+		fail(EXIT.usage, "--background transparent: jpeg has no alpha channel; use png, png16 or webp");
+	return options;
+}
+
 /** The options of a command line (without node and the script); throws RenderError(2). */
 export function parseRenderArgs(argv) {
 	let parsed;
@@ -125,9 +160,13 @@ export function parseRenderArgs(argv) {
 				exposure: { type: "string" },
 				"tone-mapping": { type: "string" },
 				shadow: { type: "string" },
+				format: { type: "string" },
+				"jpeg-quality": { type: "string" },
+				transparent: { type: "boolean", default: false },
 				dist: { type: "boolean", default: false },
 				timeout: { type: "string" },
 				quiet: { type: "boolean", default: false },
+				verbose: { type: "boolean", default: false },
 				help: { type: "boolean", default: false },
 			},
 		});
@@ -166,6 +205,14 @@ export function parseRenderArgs(argv) {
 		fail(EXIT.usage, `--timeout ${values.timeout}: a positive number of seconds is needed`);
 	}
 	if (values.root === "") fail(EXIT.usage, "--root: a folder is needed");
+	if (values.quiet && values.verbose) fail(EXIT.usage, "--quiet and --verbose: one or the other");
+	const lighting = lightingOptions(values);
+	if (values.transparent) {
+		if (lighting.background !== undefined && lighting.background !== "transparent")
+			fail(EXIT.usage, `--transparent and --background ${lighting.background}: one or the other`);
+		lighting.background = "transparent";
+	}
+	const output = outputOptions(values, lighting);
 	return {
 		scene: positionals[0],
 		out: positionals[1],
@@ -174,9 +221,11 @@ export function parseRenderArgs(argv) {
 		height: size("height"),
 		quality: values.quality,
 		samples,
-		lighting: lightingOptions(values),
+		lighting,
+		...output,
 		dist: values.dist,
 		timeoutMs: timeout * 1000,
 		quiet: values.quiet,
+		verbose: values.verbose,
 	};
 }

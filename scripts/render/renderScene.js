@@ -1,16 +1,15 @@
-import { randomBytes } from "node:crypto";
-import { realpathSync, statSync } from "node:fs";
+import { existsSync, realpathSync, statSync } from "node:fs";
 import { dirname, resolve } from "node:path";
-import { applyLighting } from "./applyLighting.js";
 import { isInside } from "./confinePath.js";
 import { EXIT, fail, RenderError } from "./exitCodes.js";
-import { interrupted, keepingSignals } from "./interrupts.js";
-import { readScene } from "./readScene.js";
-import { DEFAULT_SIZE, parseRenderArgs, SAMPLING, usage } from "./renderArgs.js";
-import { renderPage } from "./renderPage.js";
-import { sceneAssets } from "./sceneAssets.js";
-import { startChromium } from "./startChromium.js";
-import { startServer } from "./startServer.js";
+import { interrupted } from "./interrupts.js";
+import { isJobsDocument } from "./jobsFile.js";
+import { outputFormat, screenshotOptions, transparent } from "./outputFormat.js";
+import { prepareJob } from "./prepareJob.js";
+import { readJsonFile, validateSceneDocument } from "./readScene.js";
+import { parseRenderArgs, usage } from "./renderArgs.js";
+import { renderImages } from "./renderImages.js";
+import { openSession } from "./renderSession.js";
 import { withoutFileText } from "./withoutFileText.js";
 import { checkOutput, writeAtomically } from "./writePng.js";
 
@@ -37,8 +36,9 @@ export function renderRoot(scenePath, rootOption) {
 }
 
 /**
- * Renders a scene file to a PNG; returns the exit code (messages on `stderr`, prefixed
- * "render:"). `cwd` is where relative paths of the command line start.
+ * Renders a scene file to an image, or a jobs file to a folder of images (docs/render.md);
+ * returns the exit code (messages on `stderr`, prefixed "render:"). `cwd` is where relative
+ * paths of the command line start.
  */
 export async function main(
 	argv = process.argv.slice(2),
@@ -58,63 +58,51 @@ export async function main(
 		process.stdout.write(`${usage()}\n`);
 		return EXIT.ok;
 	}
-	const log = options.quiet ? () => {} : say;
-	const scenePath = resolve(cwd, options.scene);
+	const log = options.verbose ? say : () => {};
+	const summary = options.quiet ? () => {} : say;
+	const inputPath = resolve(cwd, options.scene);
 	const out = resolve(cwd, options.out);
-	const deadline = started + options.timeoutMs;
-	let server;
-	let chromium;
+	let session;
 	try {
-		const document = applyLighting(await readScene(scenePath), options.lighting ?? {});
-		const { root, sceneFolder } = renderRoot(scenePath, options.root && resolve(cwd, options.root));
-		const assets = sceneAssets(document, scenePath, root);
-		await checkOutput(out);
-		const width = options.width ?? document.canvas?.width ?? DEFAULT_SIZE.width;
-		const height = options.height ?? document.canvas?.height ?? DEFAULT_SIZE.height;
-		if (options.quality) document.quality = options.quality;
-		const samples = options.samples ?? document.samples ?? SAMPLING.defaultSamples;
-
-		// A random prefix: no other program on the host can guess its way into the root folder.
-		const prefix = `/__scene__/${randomBytes(16).toString("hex")}`;
-		const [serverResult, browserResult] = await Promise.allSettled([
-			keepingSignals(() => startServer({ dist: options.dist, prefix, root })),
-			startChromium({ timeoutMs: Math.max(1000, deadline - Date.now()) }),
-		]);
-		if (serverResult.status === "fulfilled") server = serverResult.value;
-		if (browserResult.status === "fulfilled") chromium = browserResult.value;
-		if (serverResult.status === "rejected") {
-			const error = serverResult.reason;
-			if (error instanceof RenderError) throw error;
-			fail(EXIT.browser, `Vite could not start: ${error.message}`);
-		}
-		if (browserResult.status === "rejected") {
-			fail(EXIT.browser, `Chromium could not start: ${browserResult.reason.message}`);
-		}
-		log(
-			`serving ${options.dist ? "dist/" : "the repository"} at ${new URL(server.url).origin}, the root ${root}`,
-		);
-		const result = await renderPage({
-			browser: chromium.browser,
-			server,
-			prefix,
+		const input = await readJsonFile(inputPath);
+		if (isJobsDocument(input))
+			return await batch(input, { ...options, inputPath, out, cwd, say, log, summary });
+		const document = await validateSceneDocument(input, inputPath);
+		const { root } = renderRoot(inputPath, options.root && resolve(cwd, options.root));
+		const format = outputFormat(out, options.format);
+		if (format.error) fail(EXIT.usage, `--format ${format.error}`);
+		const job = {
+			scene: inputPath,
+			width: options.width,
+			height: options.height,
+			samples: options.samples,
+			quality: options.quality,
+			lighting: options.lighting ?? {},
+			format: format.format,
+		};
+		const prepared = await prepareJob(job, {
 			root,
-			scenePath,
-			sceneFolder,
-			document,
-			assets,
-			width,
-			height,
-			samples,
+			cache: new Map([[inputPath, Promise.resolve(document)]]),
+		});
+		await checkOutput(out);
+		const deadline = started + options.timeoutMs;
+		session = await openSession({ dist: options.dist, root, deadline, log });
+		const result = await session.render({
+			...prepared,
+			screenshot: {
+				...screenshotOptions(format.format, options.jpegQuality),
+				transparent: transparent(prepared),
+			},
 			deadline,
 			timeoutMs: options.timeoutMs,
-			log,
 		});
+		const { width, height, samples } = prepared;
 		log(
 			`rendered on ${result.renderer}: loads ${seconds(result.loadMs)}, ${samples} sample(s) in ${seconds(result.frameMs)}`,
 		);
-		await writeAtomically(out, result.png);
-		log(
-			`wrote ${out} (${width}×${height}, ${samples} sample(s), ${result.png.length} bytes) in ${seconds(Date.now() - started)}`,
+		await writeAtomically(out, result.bytes);
+		summary(
+			`wrote ${out} (${width}×${height}, ${samples} sample(s), ${result.bytes.length} bytes) in ${seconds(Date.now() - started)}`,
 		);
 		return EXIT.ok;
 	} catch (error) {
@@ -126,7 +114,52 @@ export async function main(
 		say(error.message);
 		return error.code;
 	} finally {
-		await chromium?.close().catch(() => {});
-		await server?.close().catch(() => {});
+		await session?.close().catch(() => {});
 	}
+}
+
+/**
+ * npm run render -- JOBS.json OUT_DIR/: every job into OUT_DIR (made when missing) with
+ * renderImages, the scenes' paths relative to the jobs file, served from --root or the jobs
+ * file's folder. One summary line (unless --quiet), a line per job with --verbose, one per failed
+ * job always. Returns the batch's exit code; throws RenderError for what stops it as a whole.
+ */
+async function batch(document, { inputPath, out, cwd, say, log, summary, ...options }) {
+	if (existsSync(out) && !statSync(out).isDirectory()) {
+		fail(EXIT.output, `${out}: not a folder; a jobs file renders into a folder`);
+	}
+	const overrides = {
+		width: options.width,
+		height: options.height,
+		samples: options.samples,
+		quality: options.quality,
+		format: options.format,
+		jpegQuality: options.jpegQuality,
+		lighting: options.lighting,
+	};
+	const result = await renderImages(document, {
+		baseDir: dirname(inputPath),
+		root: options.root === undefined ? dirname(inputPath) : resolve(cwd, options.root),
+		dist: options.dist,
+		outDir: out,
+		timeoutMs: options.timeoutMs,
+		overrides,
+		source: inputPath,
+		log,
+		onProgress: (job, { done, total }) => {
+			if (job.exitCode !== EXIT.ok) say(`job ${job.index} (${job.out}): ${job.error}`);
+			else
+				log(
+					`[${done}/${total}] ${job.out} (${job.width}×${job.height}, ${job.samples} sample(s)) in ${seconds(job.ms)}`,
+				);
+		},
+	});
+	const median =
+		result.medianMsAfterFirst === null
+			? ""
+			: ` (median ${seconds(result.medianMsAfterFirst)}/image after the first)`;
+	summary(
+		`${result.images} image(s) in ${seconds(result.totalMs)}${median}, ${result.failed} failed -> ${resolve(out, "summary.json")}`,
+	);
+	return result.exitCode;
 }

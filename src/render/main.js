@@ -1,12 +1,18 @@
+import { fetchBytes } from "../material/fetchFile.js";
 import { UNLIMITED } from "../viewer/cameraMath.js";
 import { Viewer } from "../viewer/Viewer.js";
 
 // Entry of render.html, the page scripts/render.mjs drives for headless rendering. It renders
-// nothing on its own: the script calls window.spmmRender() once, which loads the scene,
+// nothing on its own: the script calls window.spmmRender() once a job, which loads the scene,
 // accumulates the requested samples per pixel at the requested size (the converged mean, the
-// same bytes on every run: docs/rendering.md) and returns it as PNG bytes (base64).
+// same bytes on every run: docs/rendering.md) and returns the encoded image (base64).
 // Failures come back as {kind, message, url?} with kind "webgl", "scene" or "asset", which the
 // script maps to its exit codes (docs/render.md).
+//
+// One viewer serves every job of a batch (issue 17, "Batch rendering"): the materials a job names
+// again stay in its loader cache (viewer.loads, kept while the next scene loads), and the models'
+// bytes stay here, so a model is parsed again but not fetched again. The shader programs stay
+// too (keepPrograms): compiling them is most of a frame's time on SwiftShader.
 
 class AssetError extends Error {
 	constructor(url, cause) {
@@ -28,10 +34,31 @@ async function tracked(url, load) {
 	}
 }
 
-/** The viewer, with every model and material load tracked. */
+/** url → the Promise of a model's bytes, for the jobs after the first that name it. */
+const modelBytes = new Map();
+
+function bytesOf(url) {
+	if (!modelBytes.has(url)) {
+		const load = fetchBytes(url);
+		load.catch(() => modelBytes.delete(url)); // a later job may find it
+		modelBytes.set(url, load);
+	}
+	return modelBytes.get(url);
+}
+
+/**
+ * The viewer, with every model and material load tracked, and no frames of its own: the page
+ * shows nothing, and screenshot() renders what it returns (renderSamples), so the animation
+ * frames that every change asks for (up to the scene's samples) would only take the CPU from
+ * the next job.
+ */
 class RenderViewer extends Viewer {
+	render() {}
+
 	loadModel(options) {
-		return tracked(options.url, () => super.loadModel(options));
+		return tracked(options.url, async () =>
+			super.loadModel(options.url ? { ...options, bytes: await bytesOf(options.url) } : options),
+		);
 	}
 
 	loadMaterial(id, url, settings) {
@@ -63,28 +90,64 @@ function base64(bytes) {
 }
 
 /**
+ * One material of each shader program three has compiled, kept from being disposed: loadScene
+ * disposes the last scene's material instances, and with the last user of a shader's source
+ * three forgets it (WebGLShaderCache) and deletes its program, so the next job's materials of the
+ * same kind would compile again, seconds a job for the demo shoe on SwiftShader. Kept, the next
+ * job's instances find the program in three's cache (by the shader source and parameters,
+ * WebGLPrograms.acquireProgram). What stays is one material object a program, as many as the
+ * distinct material kinds of a batch (their textures' GPU memory is given back all the same).
+ */
+const keepers = new Map(); // program → the material kept for it
+function keepPrograms(viewer) {
+	const { properties } = viewer.renderer;
+	viewer.scene.traverse((object) => {
+		if (!object.isMesh) return;
+		for (const material of [object.material].flat()) {
+			const program = properties.get(material).currentProgram;
+			if (!program || keepers.has(program)) continue;
+			keepers.set(program, material);
+			material.dispose = () => {}; // its program and shader stages stay in three's caches
+		}
+	});
+}
+
+let viewer = null; // made by the first job, kept for the next
+let shaderErrors = []; // of the job being rendered
+
+/** The page's viewer, made on the first call; throws when WebGL2 cannot start. */
+function renderViewer(width, height) {
+	if (viewer) return viewer;
+	const canvas = document.getElementById("render");
+	const made = new RenderViewer(canvas, { width, height });
+	// A render shows the scene's camera exactly, however near or low (the limits are for users).
+	made.setCameraLimits(UNLIMITED);
+	// Called instead of three's console.error, so a shader that fails to compile fails the run
+	// (exit 5) rather than giving a picture without the material.
+	made.renderer.debug.onShaderError = (gl, program, vertexShader, fragmentShader) => {
+		const logs = [vertexShader, fragmentShader].map((s) => gl.getShaderInfoLog(s)).filter(Boolean);
+		shaderErrors.push(logs.join("\n").trim() || gl.getProgramInfoLog(program) || "link failed");
+	};
+	viewer = made;
+	return viewer;
+}
+
+/**
  * @param {{scene: object, baseUrl: string, where: string, width: number, height: number,
- *   samples: number}} job - frameMs of the result: the time of all the samples
- * @returns {Promise<{ok: true, png: string, renderer: string, loadMs: number, frameMs: number}
+ *   samples: number, screenshot?: object}} job - screenshot: Viewer.screenshot's options
+ *   (mimeType, quality, bitDepth); frameMs of the result: the time of all the samples
+ * @returns {Promise<{ok: true, image: string, renderer: string, loadMs: number, frameMs: number}
  *   | {ok: false, kind: "webgl"|"scene"|"asset", message: string, url?: string}>}
  */
-async function spmmRender({ scene, baseUrl, where, width, height, samples }) {
-	const canvas = document.getElementById("render");
+async function spmmRender({ scene, baseUrl, where, width, height, samples, screenshot = {} }) {
 	let viewer;
-	const shaderErrors = [];
+	shaderErrors = [];
 	try {
-		viewer = new RenderViewer(canvas, { width, height });
-		// A render shows the scene's camera exactly, however near or low (the limits are for users).
-		viewer.setCameraLimits(UNLIMITED);
-		// Called instead of three's console.error, so a shader that fails to compile fails the run
-		// (exit 5) rather than giving a picture without the material.
-		viewer.renderer.debug.onShaderError = (gl, program, vertexShader, fragmentShader) => {
-			const logs = [vertexShader, fragmentShader].map((s) => gl.getShaderInfoLog(s)).filter(Boolean);
-			shaderErrors.push(logs.join("\n").trim() || gl.getProgramInfoLog(program) || "link failed");
-		};
+		viewer = renderViewer(width, height);
 	} catch (error) {
 		return { ok: false, kind: "webgl", message: `WebGL2 could not start: ${error.message}` };
 	}
+	if (viewer.contextLost) return { ok: false, kind: "webgl", message: "the WebGL context was lost" };
 	const renderer = webglRenderer(viewer.renderer.getContext());
 	const start = performance.now();
 	viewer.document = scene;
@@ -106,12 +169,19 @@ async function spmmRender({ scene, baseUrl, where, width, height, samples }) {
 	// Every load has finished; screenshot() accumulates the samples at this size and reads the
 	// mean back in the same task, so the frames that requestRender() queued cannot race it.
 	viewer.setSize(width, height);
-	const png = await viewer.screenshot({ width, height, samples });
+	let image;
+	try {
+		image = await viewer.screenshot({ width, height, samples, ...screenshot });
+	} catch (error) {
+		if (viewer.contextLost) return { ok: false, kind: "webgl", message: "the WebGL context was lost" };
+		return { ok: false, kind: "webgl", message: `the screenshot failed: ${error.message}` };
+	}
 	if (viewer.contextLost) return { ok: false, kind: "webgl", message: "the WebGL context was lost" };
+	keepPrograms(viewer);
 	if (shaderErrors.length) {
 		return { ok: false, kind: "webgl", message: `a shader failed to compile:\n${shaderErrors.join("\n")}` };
 	}
-	return { ok: true, png: base64(png), renderer, loadMs, frameMs: viewer.lastFrameMs };
+	return { ok: true, image: base64(image), renderer, loadMs, frameMs: viewer.lastFrameMs };
 }
 
 window.spmmRender = spmmRender;

@@ -114,6 +114,10 @@ describe("npm run render", () => {
 		const result = await render([subject, out, ...SIZE, "--root", subjectRoot]);
 		console.log(`${subject}: ${result.seconds.toFixed(1)} s\n${result.stderr}`);
 		expect(result.code, result.stderr).toBe(0);
+		// Quiet by default (issue 17): one summary line.
+		expect(result.stderr).toMatch(
+			/^render: wrote .*first\.png \(128×96, 2 sample\(s\), \d+ bytes\) in [\d.]+ s\n$/,
+		);
 		const image = PNG.sync.read(readFileSync(out));
 		expect([image.width, image.height]).toEqual([128, 96]);
 		const first = image.data.readUInt32LE(0);
@@ -135,7 +139,7 @@ describe("npm run render", () => {
 		const size = ["--width", "64", "--height", "48", ...sphereRoot()];
 		const withSamples = writeScene(join(folder, "scenes", "samples.json"), { samples: 3 });
 		const byScene = join(folder, "by-scene.png");
-		const result = await render([withSamples, byScene, ...size]);
+		const result = await render([withSamples, byScene, ...size, "--verbose"]);
 		expect(result.code, result.stderr).toBe(0);
 		expect(result.stderr).toMatch(/rendered on .*: loads .*, 3 sample\(s\) in /);
 		expect(result.stderr).toContain("(64×48, 3 sample(s), ");
@@ -157,7 +161,7 @@ describe("npm run render", () => {
 			materials: [{ id: "weave", url: "./assets/materials/weave/manifest.json" }],
 		});
 		const out = join(own, "out.png");
-		const result = await render([scene, out, ...SIZE, "--quality", "fast"]);
+		const result = await render([scene, out, ...SIZE, "--quality", "fast", "--verbose"]);
 		expect(result.code, result.stderr).toBe(0);
 		expect(result.stderr).toContain(join(own, "assets", "materials", "weave", "lobes.ktx2"));
 		expect(PNG.sync.read(readFileSync(out)).width).toBe(128);
@@ -390,7 +394,7 @@ describe("npm run render", () => {
 		try {
 			// The child's temporary folder is its own, so that what it leaves there can be seen.
 			const result = await render(
-				[sphereScene, out, ...SIZE, ...sphereRoot()],
+				[sphereScene, out, ...SIZE, ...sphereRoot(), "--verbose"],
 				{ TMPDIR: tmp },
 				(text, child) => {
 					if (!sent && text.includes("render: loading ")) {
