@@ -6,6 +6,12 @@ import { contentHashedAssets } from "./scripts/build/hashAssetNames.js";
 // fetches of the site's own decoders. 'wasm-unsafe-eval' lets three's zstd decoder (WebAssembly)
 // read zstd-supercompressed KTX2 files. Not applied to the dev server, whose client injects
 // styles.
+// The glTF decoders (issue 17, docs/models.md) need nothing more: their WebAssembly compiles
+// under 'wasm-unsafe-eval'; Draco and Basis run in workers made from blob: URLs (worker-src
+// blob:), which inherit this policy and import nothing (the decoder's code is in the blob, the
+// wasm is sent as bytes); the Basis transcoder's JavaScript is rewritten so that it needs no
+// 'unsafe-eval' (src/viewer/decoders/withoutDynamicExecution.js), then fetched as a blob:
+// (connect-src blob:), as GLTFLoader fetches a GLB's embedded KTX2 images.
 export const CONTENT_SECURITY_POLICY = [
 	"default-src 'self'",
 	"script-src 'self' 'wasm-unsafe-eval'",
@@ -16,6 +22,23 @@ export const CONTENT_SECURITY_POLICY = [
 	"object-src 'none'",
 	"base-uri 'self'",
 ].join("; ");
+
+/**
+ * three's DRACOLoader and KTX2Loader name their default decoder files with `new URL(…,
+ * import.meta.url)`, which Vite would emit too: the generic (non-glTF) Draco decoder (1 MB never
+ * fetched) and a second copy of the Basis transcoder in the element build, which inlines assets.
+ * The viewer gives both loaders the files it ships itself (src/viewer/decoders/, `?url`; issue
+ * 17), so those URLs are marked for Vite to leave alone.
+ */
+export const threeDecoderUrls = {
+	name: "spmm-three-decoder-urls",
+	apply: "build",
+	enforce: "pre",
+	transform(code, id) {
+		if (!/three\/examples\/jsm\/loaders\/(DRACOLoader|KTX2Loader)\.js$/.test(id)) return null;
+		return { code: code.replaceAll("new URL( '", "new URL( /* @vite-ignore */ '"), map: null };
+	},
+};
 
 const strictCsp = {
 	name: "spmm-strict-csp",
@@ -41,7 +64,7 @@ export default defineConfig({
 		rolldownOptions: { input: { main: "index.html", embed: "embed.html", render: "render.html" } },
 	},
 	// The materials' and models' files get content-hashed names (docs/deploy.md: cached for a year).
-	plugins: [strictCsp, contentHashedAssets()],
+	plugins: [strictCsp, threeDecoderUrls, contentHashedAssets()],
 	test: {
 		projects: [
 			{

@@ -18,8 +18,9 @@ export const CONTENT_TYPES = {
 	".glb": "model/gltf-binary",
 	".ktx2": "image/ktx2",
 	".hdr": "application/octet-stream",
+	".wasm": "application/wasm", // the glTF decoders (docs/models.md)
 };
-const COMPRESSED = new Set([".html", ".js", ".css", ".json", ".svg", ".glb", ".hdr", ".ktx2"]);
+const COMPRESSED = new Set([".html", ".js", ".css", ".json", ".svg", ".glb", ".hdr", ".ktx2", ".wasm"]);
 
 /** Serves `root` on a free port of 127.0.0.1; resolves to {origin, close}. */
 export async function serveStatic(root) {

@@ -11,13 +11,22 @@ import { gltfExtensionsUsed } from "./gltfExtensionsUsed.js";
 // (for a page that is done with 3D), and the next model that needs one starts it again. A
 // Viewer's dispose() leaves them: other viewers on the page may share them.
 
-/** The extensions with a decoder, and how to fetch it (each module: attach(loader, renderer), dispose()). */
+/**
+ * The extensions with a decoder, and how to fetch it. Each module exports attach(loader, renderer,
+ * extension), which gives the GLTFLoader the page's decoder (or rejects naming the extension), and
+ * dispose().
+ */
 const DECODERS = {
 	KHR_draco_mesh_compression: {
 		decoder: "the Draco decoder",
 		load: () => import("./decoders/dracoDecoder.js"),
 	},
 	EXT_meshopt_compression: {
+		decoder: "the meshopt decoder",
+		load: () => import("./decoders/meshoptDecoder.js"),
+	},
+	// The ratified name of the same compression: three r187 reads both with one decoder.
+	KHR_meshopt_compression: {
 		decoder: "the meshopt decoder",
 		load: () => import("./decoders/meshoptDecoder.js"),
 	},
@@ -58,7 +67,7 @@ class DecodingGLTFLoader extends GLTFLoader {
 	parse(data, path, onLoad, onError) {
 		const needed = gltfExtensionsUsed(data).filter((name) => Object.hasOwn(DECODERS, name));
 		if (needed.length === 0) return super.parse(data, path, onLoad, onError);
-		Promise.all(needed.map((name) => decoderModule(name).then((m) => m.attach(this, this.#renderer))))
+		Promise.all(needed.map((name) => decoderModule(name).then((m) => m.attach(this, this.#renderer, name))))
 			.then(() => super.parse(data, path, onLoad, onError))
 			.catch((error) => onError?.(error));
 	}
@@ -66,9 +75,9 @@ class DecodingGLTFLoader extends GLTFLoader {
 
 /**
  * A GLTFLoader for the viewer: it reads Draco (KHR_draco_mesh_compression) and meshopt
- * (EXT_meshopt_compression) geometry and KTX2 textures (KHR_texture_basisu), each decoder fetched
- * the first time a model uses its extension. A decoder that fails rejects with an Error that names
- * the extension (the caller names the model).
+ * (EXT_meshopt_compression, KHR_meshopt_compression) geometry and KTX2 textures
+ * (KHR_texture_basisu), each decoder fetched the first time a model uses its extension. A decoder
+ * that fails rejects with an Error that names the extension (the caller names the model).
  * @param {import("three").WebGLRenderer} renderer - the KTX2 textures are transcoded for its formats
  * @returns {GLTFLoader}
  */
@@ -80,5 +89,5 @@ export function createGltfLoader(renderer) {
 export async function disposeGltfDecoders() {
 	const modules = await Promise.allSettled(loaded.values());
 	loaded.clear();
-	for (const result of modules) if (result.status === "fulfilled") result.value.dispose();
+	await Promise.all(modules.map((result) => (result.status === "fulfilled" ? result.value.dispose() : null)));
 }

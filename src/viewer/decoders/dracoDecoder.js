@@ -10,7 +10,7 @@ import { decoderError } from "./decoderError.js";
 // The wrapper runs in blob: workers (CSP worker-src blob:) and compiles the wasm it is sent
 // (script-src 'wasm-unsafe-eval').
 
-export const EXTENSION = "KHR_draco_mesh_compression";
+const EXTENSION = "KHR_draco_mesh_compression";
 const DECODER = "the Draco decoder";
 /** Workers (each with its own wasm heap): decoding is a one-off at a model's load. */
 const WORKER_LIMIT = 2;
