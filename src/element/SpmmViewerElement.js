@@ -31,7 +31,7 @@ import { watchTaps } from "./watchTaps.js";
 // Events: "progress" ({totalProgress}: monotonic, 0 … 1), "load", "error" ({message, code?}),
 // "camera-change", "select" (a click or tap: viewer.pick's {model, slot, material, uv, materialUv,
 // point, normal}, every field null on a miss), "hotspot-click" ({id}). Methods: toBlob({mimeType,
-// width, height}), getCameraOrbit(), dismissPoster(), showPoster(), addHotspot({id, position,
+// qualityArgument, width, height, samples, bitDepth, transparent}), getCameraOrbit(), dismissPoster(), showPoster(), addHotspot({id, position,
 // normal?, label?}), removeHotspot(id), hotspots() (issue 17; src/element/HotspotLayer.js), and
 // `viewer` (the Viewer, src/viewer/Viewer.js) for everything else. Without src nothing loads: a page drives `viewer` itself (embed.html).
 
@@ -238,10 +238,26 @@ export class SpmmViewerElement extends HTMLElement {
 	}
 
 	/** A Blob of the converged picture ({mimeType: "image/png", width, height} of the element's size). */
-	async toBlob({ mimeType = "image/png", width, height } = {}) {
-		if (mimeType !== "image/png") throw new Error(`toBlob: ${mimeType} is not supported; image/png is`);
-		const bytes = await this.viewer.screenshot({ width, height });
-		return new Blob([bytes], { type: "image/png" });
+	async toBlob({
+		mimeType = "image/png",
+		qualityArgument,
+		width,
+		height,
+		samples,
+		bitDepth,
+		transparent,
+	} = {}) {
+		// model-viewer's toBlob options, and the screenshot's (issue 17): 16-bit PNG, transparency.
+		const bytes = await this.viewer.screenshot({
+			width,
+			height,
+			samples,
+			mimeType,
+			quality: qualityArgument,
+			bitDepth,
+			transparent,
+		});
+		return new Blob([bytes], { type: mimeType });
 	}
 
 	async #load() {

@@ -54,7 +54,7 @@ describe("<spmm-viewer> in a plain page", () => {
 		expect(page.problems).toEqual([]);
 	});
 
-	it("gives a PNG blob of its size from toBlob", async () => {
+	it("gives a PNG blob of its size from toBlob, and JPEG and WebP", async () => {
 		const bytes = await page.evaluate(async () => {
 			const blob = await document.getElementById("eager").toBlob({ width: 120, height: 90 });
 			return { type: blob.type, data: Array.from(new Uint8Array(await blob.arrayBuffer())) };
@@ -62,6 +62,29 @@ describe("<spmm-viewer> in a plain page", () => {
 		expect(bytes.type).toBe("image/png");
 		const image = PNG.sync.read(Buffer.from(bytes.data));
 		expect([image.width, image.height]).toEqual([120, 90]);
+		// model-viewer's options too (issue 17): a JPEG at a quality, a transparent WebP.
+		const others = await page.evaluate(async () => {
+			const element = document.getElementById("eager");
+			const jpeg = await element.toBlob({
+				mimeType: "image/jpeg",
+				qualityArgument: 0.5,
+				width: 64,
+				height: 48,
+				samples: 1,
+			});
+			const webp = await element.toBlob({
+				mimeType: "image/webp",
+				transparent: true,
+				width: 64,
+				height: 48,
+				samples: 1,
+			});
+			const head = async (blob, n) => Array.from(new Uint8Array(await blob.arrayBuffer()).subarray(0, n));
+			return { jpeg: [jpeg.type, await head(jpeg, 3)], webp: [webp.type, await head(webp, 12)] };
+		});
+		expect(others.jpeg).toEqual(["image/jpeg", [0xff, 0xd8, 0xff]]);
+		expect(others.webp[0]).toBe("image/webp");
+		expect(Buffer.from(others.webp[1].slice(8)).toString()).toBe("WEBP");
 	});
 
 	it("loads a lazy element only once it is scrolled into view", async () => {
