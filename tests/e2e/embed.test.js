@@ -349,7 +349,7 @@ describe("embed.html and its postMessage protocol", () => {
 			const envelope = { protocol: "spmm-viewer", version: 1, type: "command" };
 			const cases = {
 				protocol: { ...envelope, protocol: "other", id: "m1", command: "getStats" },
-				version: { ...envelope, version: 2, id: "m2", command: "getStats" },
+				version: { ...envelope, version: 3, id: "m2", command: "getStats" },
 				type: { ...envelope, type: "query", id: "m3", command: "getStats" },
 				unknown: { ...envelope, id: "m4", command: "eval", args: {} },
 				args: { ...envelope, id: "m5", command: "setCamera", args: { fovDeg: 1000 } },
@@ -385,12 +385,14 @@ describe("embed.html and its postMessage protocol", () => {
 			markup: "bad-args",
 			big: "bad-args",
 		});
-		for (const reply of Object.values(results)) {
-			expect(reply).toMatchObject({ protocol: "spmm-viewer", version: 1, type: "reply", ok: false });
+		for (const [name, reply] of Object.entries(results)) {
+			// In the command's version; one of an unknown version in the viewer's (issue 17).
+			const version = name === "version" ? 2 : 1;
+			expect(reply).toMatchObject({ protocol: "spmm-viewer", version, type: "reply", ok: false });
 			expect(reply.error.message).toEqual(expect.any(String));
 		}
 		expect(results.big.error.message).toContain("at most 67108864");
-		expect(results.version.error.message).toContain("version 2 is not supported");
+		expect(results.version.error.message).toContain("field version: 3 is not supported");
 
 		// Commands that fail: unknown model, a material that is not there (and so an error event).
 		const failed = await send(page, "assignMaterial", { model: "nobody", slot: "x", material: "weave" });
