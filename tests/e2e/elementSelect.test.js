@@ -123,7 +123,7 @@ describe("<spmm-viewer>'s select event", () => {
 		const rect = await page.evaluate(() => document.getElementById("shoe").getBoundingClientRect().toJSON());
 		const selects = await selectsAfter(() => page.mouse.click(rect.left + 3, rect.top + 3));
 		expect(selects).toEqual([
-			{ model: null, slot: null, material: null, uv: null, materialUv: null, point: null },
+			{ model: null, slot: null, material: null, uv: null, materialUv: null, point: null, normal: null },
 		]);
 	});
 
@@ -175,6 +175,9 @@ describe("embed.html's select event message", () => {
 		const [hit, miss] = await selects();
 		expect(hit).toMatchObject({ model: "sphere", slot: "surface", material: "leather" });
 		expect(Math.hypot(...hit.point)).toBeCloseTo(0.03, 3); // on the sphere of radius 3 cm
+		// Its normal (issue 17) is the sphere's, point / radius, within the tessellation's facets.
+		const radial = hit.point.map((v) => v / Math.hypot(...hit.point));
+		expect(hit.normal.reduce((dot, n, i) => dot + n * radial[i], 0)).toBeGreaterThan(0.999);
 		expect(miss).toEqual({
 			model: null,
 			slot: null,
@@ -182,6 +185,7 @@ describe("embed.html's select event message", () => {
 			uv: null,
 			materialUv: null,
 			point: null,
+			normal: null,
 		});
 		expect(page.problems).toEqual([]);
 	});

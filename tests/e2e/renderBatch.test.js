@@ -137,7 +137,7 @@ describe("npm run render, batch mode", () => {
 			expect(result.code, result.stderr).toBe(0);
 			expect(readFileSync(single).equals(bytes(i)), `job ${i}`).toBe(true);
 		}
-	});
+	}, 420_000); // 20 fresh pages and 2 browsers: about 2 minutes alone, more beside other work
 
 	it("leaves the other jobs done when some fail, names them in summary.json, and writes each format", async () => {
 		const progress = [];
