@@ -9,7 +9,7 @@ import pytest
 from spmm.cli import main
 
 REPO = Path(__file__).resolve().parents[2]
-COMMANDS = ["synth", "info", "fit", "report", "pack", "eval", "demo"]
+COMMANDS = ["synth", "info", "fit", "fit-catalogue", "report", "pack", "eval", "demo"]
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -20,7 +20,7 @@ def test_every_command_has_help(command, capsys):
     assert f"usage: spmm {command}" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("command", ["synth", "info", "fit", "pack", "demo"])
+@pytest.mark.parametrize("command", ["synth", "info", "fit", "fit-catalogue", "pack", "demo"])
 def test_every_writing_command_offers_force_and_the_readers_do_not(command, capsys):
     with pytest.raises(SystemExit):
         main([command, "--help"])

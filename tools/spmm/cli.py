@@ -9,11 +9,21 @@ import signal
 import sys
 
 from spmm import __version__
-from spmm.commands import demo, environment, eval_probes, fit, info, pack, report, synth
+from spmm.commands import (
+    demo,
+    environment,
+    eval_probes,
+    fit,
+    fit_catalogue,
+    info,
+    pack,
+    report,
+    synth,
+)
 from spmm.errors import Interrupted, SPMMError
 from spmm.interrupts import received, signals_as_exceptions
 
-COMMANDS = (synth, info, fit, report, pack, eval_probes, demo, environment)
+COMMANDS = (synth, info, fit, fit_catalogue, report, pack, eval_probes, demo, environment)
 
 
 def build_parser():

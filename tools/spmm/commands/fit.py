@@ -79,6 +79,13 @@ def add_parser(sub):
     p.add_argument("--no-refine", action="store_true", help="skip the continuous refinement")
     p.add_argument("--report", help="report folder (default: next to OUT)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes for the per-cluster stages (lobes, residual and LPCA; issue 18, "
+        "docs/fit.md): the same result for every count (default 1)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument(
         "--force",
@@ -97,11 +104,14 @@ def _report_folder(args):
 
 
 def run(args):
+    from spmm.core.parallel import worker_count_error
     from spmm.io.btf_files import read_btf
     from spmm.io.output_policy import check_outputs
 
     if args.seed < 0:
         raise SPMMError(f"--seed: {args.seed} must be 0 or more (numpy's generators need it)")
+    if worker_count_error(args.workers):
+        raise SPMMError(worker_count_error(args.workers))
     folder = _report_folder(args)
     check_outputs([args.out, folder], inputs=[args.input], force=args.force)
     btf = read_btf(args.input, progress=not args.quiet)
@@ -125,6 +135,7 @@ def run(args):
         seed=args.seed,
         refine=not args.no_refine,
         progress=not args.quiet,
+        workers=args.workers,
     )
 
     def on_level(fitted):

@@ -25,6 +25,7 @@ from spmm.core.blasso import blasso
 from spmm.core.dictionary import atom_matrix, candidate_atoms
 from spmm.core.holdout import holdout_mask
 from spmm.core.lpca import lpca
+from spmm.core.parallel import map_ordered
 from spmm.core.refine import design_matrix, refine_lobes
 from spmm.core.spmm_model import FAMILY_NAMES, MAX_PARAMETERS, SPMMModel, lobe_sum
 from spmm.errors import SPMMError
@@ -50,6 +51,9 @@ class FitOptions:
     seed: int = 0
     refine: bool = True  # continuous refinement of the selected lobes
     progress: bool = True
+    # Processes for the per-cluster stages (spmm.core.parallel; issue 18): the result is the
+    # same for every count.
+    workers: int = 1
     timings: dict = field(default_factory=dict)
 
 
@@ -291,13 +295,12 @@ def fit_spmm(btf, options=None, dictionary=None):
     rng = np.random.default_rng(options.seed)
     refine_pairs = np.sort(rng.choice(len(fit_pairs), min(REFINE_PAIRS, len(fit_pairs)), False))
     lobes = _ClusterLobes(flat, fit_pairs, design, atoms, wi, wo, refine_pairs, options)
-    dictionaries, solutions = [], []
     with progress_bar(clusters, "lobes per cluster", options.progress, unit="cluster") as bar:
-        for c in range(clusters):
-            dictionary, solution = lobes.fit(np.flatnonzero(labels == c), reps[c])
-            dictionaries.append(dictionary)
-            solutions.append(solution)
-            bar.update(1)
+        fitted = map_ordered(
+            _cluster_lobes, (lobes, labels, reps), range(clusters), options.workers, bar
+        )
+    dictionaries = [d for d, _ in fitted]
+    solutions = [s for _, s in fitted]
     texel_lobes = np.full((n, options.max_lobes), -1, np.int64)
     texel_weights = np.zeros((n, options.max_lobes, 3), np.float32)
     offset = 0
@@ -341,6 +344,12 @@ def fit_spmm(btf, options=None, dictionary=None):
     return model, context
 
 
+def _cluster_lobes(shared, c):
+    """(dictionary, solution) of cluster c: one task of spmm.core.parallel.map_ordered."""
+    lobes, labels, reps = shared
+    return lobes.fit(np.flatnonzero(labels == c), reps[c])
+
+
 def _fit_residual(model, flat, labels, options):
     """Mean residual per cluster and the LPCA of what remains, at every measured pair."""
     from spmm.core.spmm_model import lobe_table
@@ -349,33 +358,50 @@ def _fit_residual(model, flat, labels, options):
     table = lobe_table(model).reshape(len(model.lobe_family), n_l * n_v)
     h, w = model.size
     coeff = model.lpca_coeff.reshape(h * w, -1)
+    # float32 rows, filled in chunks: the largest cluster of a 256² material holds a few
+    # thousand texels × L·V·3 values, and a 256² fit is to stay within 8 GB. The rows and the
+    # LPCA's working copy, beside the BTF (spmm.io.memory_budget) and, with N workers, beside
+    # the rows of the N − 1 largest other clusters (being worked on at the same time), all
+    # checked before any cluster starts.
+    row_bytes = 2 * n_l * n_v * 3 * 4  # a texel's float32 row and its working copy
+    sizes = np.bincount(labels, minlength=model.cluster_count)
+    by_size = np.argsort(-sizes, kind="stable")
+    for c in range(model.cluster_count):
+        others = [int(sizes[o]) for o in by_size if o != c][: max(1, options.workers) - 1]
+        check_allocation(
+            "fit",
+            f"the residual rows of cluster {c} ({int(sizes[c])} texels)",
+            int(sizes[c]) * row_bytes,
+            held=flat.nbytes + sum(others) * row_bytes,
+        )
     with progress_bar(
         model.cluster_count, "residual and LPCA", options.progress, unit="cluster"
     ) as bar:
-        for c in range(model.cluster_count):
-            members = np.flatnonzero(labels == c)
-            # float32 rows, filled in chunks: the largest cluster of a 256² material holds a
-            # few thousand texels × L·V·3 values, and a 256² fit is to stay within 8 GB.
-            # The rows and the LPCA's working copy, beside the BTF (spmm.io.memory_budget).
-            check_allocation(
-                "fit",
-                f"the residual rows of cluster {c} ({len(members)} texels)",
-                2 * len(members) * n_l * n_v * 3 * 4,
-                held=flat.nbytes,
-            )
-            rows = np.empty((len(members), n_l * n_v * 3), np.float32)
-            for start in range(0, len(members), SOLVE_CHUNK):
-                part = members[start : start + SOLVE_CHUNK]
-                value = np.asarray(flat[part], np.float32) - lobe_sum(
-                    model, part, table, np.float32
-                )
-                rows[start : start + len(part)] = value.reshape(len(part), -1)
-            mean = rows.mean(axis=0, dtype=np.float64)
-            model.residual_mean[c] = mean.reshape(n_l, n_v, 3)
-            rows -= mean.astype(np.float32)
-            basis, coefficients = lpca(rows, options.lpca, options.seed)
-            del rows
-            k = basis.shape[0]
-            model.lpca_basis[c, :k] = basis.reshape(k, n_l, n_v, 3)
-            coeff[members, :k] = coefficients
-            bar.update(1)
+        fitted = map_ordered(
+            _cluster_residual,
+            (model, flat, labels, table, options),
+            range(model.cluster_count),
+            options.workers,
+            bar,
+        )
+    for c, (mean, basis, coefficients) in enumerate(fitted):
+        model.residual_mean[c] = mean.reshape(n_l, n_v, 3)
+        k = basis.shape[0]
+        model.lpca_basis[c, :k] = basis.reshape(k, n_l, n_v, 3)
+        coeff[np.flatnonzero(labels == c), :k] = coefficients
+
+
+def _cluster_residual(shared, c):
+    """(mean residual (L·V·3,), LPCA basis (k, L·V·3), coefficients (n, k)) of cluster c: one
+    task of spmm.core.parallel.map_ordered."""
+    model, flat, labels, table, options = shared
+    members = np.flatnonzero(labels == c)
+    rows = np.empty((len(members), table.shape[1] * 3), np.float32)
+    for start in range(0, len(members), SOLVE_CHUNK):
+        part = members[start : start + SOLVE_CHUNK]
+        value = np.asarray(flat[part], np.float32) - lobe_sum(model, part, table, np.float32)
+        rows[start : start + len(part)] = value.reshape(len(part), -1)
+    mean = rows.mean(axis=0, dtype=np.float64)
+    rows -= mean.astype(np.float32)
+    basis, coefficients = lpca(rows, options.lpca, options.seed)
+    return mean, basis, coefficients

@@ -155,6 +155,20 @@ def atomic_directory(path):
     return _atomic_entry(path, folder=True)
 
 
+def move_into_place(tmp, target):
+    """Rename the finished file or folder `tmp` to `target` in one step (replacing an old one,
+    which is removed once the new one is in place; spmm fit-catalogue's materials, issue 18).
+    `tmp` must be on the target's file system; a failure leaves the old target as it was."""
+    target = _absolute(target)
+    with deferred_signals():
+        try:
+            old = _put_in_place(Path(tmp), target)
+        except OSError as e:
+            raise write_error(target, e) from None
+        if old is not None:
+            _remove(old)
+
+
 def _put_in_place(tmp, target):
     """Rename `tmp` to `target`; returns where the old target now is (None: there was none)."""
     if not os.path.lexists(target):

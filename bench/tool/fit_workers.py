@@ -1,0 +1,97 @@
+"""Speed-up of `spmm fit --workers N` (issue 18): the fit of one synthetic material at 1, 2 and 4
+workers, median wall time of each stage over --repeats runs (interleaved, so that a change of
+load hits every count alike), and a check that every count fits the same model.
+
+    .venv/bin/python bench/tool/fit_workers.py --preset corduroy --size 32 --repeats 3
+
+Only the per-cluster stages (lobes, residual and LPCA) run in workers; clustering and the
+dictionary stay in the parent, so they bound the speed-up (Amdahl). On a machine with C cores,
+more than C workers cannot beat C: the table says how many cores there are.
+"""
+
+import argparse
+import os
+import statistics
+import time
+
+import numpy as np
+
+from spmm.core.btf import BTF
+from spmm.core.directions import named_angles, spherical_to_cartesian
+from spmm.core.fit_spmm import FitOptions, fit_spmm
+from spmm.core.procedural import render_preset
+
+STAGES = ("clustering", "dictionary", "lobes", "residual and LPCA", "total", "cpu")
+MODEL_ARRAYS = ("lobe_params", "lobe_normal", "texel_lobes", "texel_weights", "residual_mean")
+MODEL_ARRAYS += ("lpca_basis", "lpca_coeff")
+
+
+def _cpu_seconds():
+    """User + system CPU seconds of this process and of its finished workers."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def synthetic(preset, size, seed):
+    angles = named_angles("ubo2003")
+    dirs = spherical_to_cartesian(angles[:, 0], angles[:, 1])
+    abrdf, meta = render_preset(preset, size, dirs, dirs, seed=seed)
+    return BTF(np.asarray(abrdf, np.float32), dirs, dirs, meta)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--preset", default="corduroy")
+    parser.add_argument("--size", type=int, default=32)
+    parser.add_argument("--clusters", type=int, default=8)
+    parser.add_argument("--max-lobes", type=int, default=3)
+    parser.add_argument("--lpca", type=int, default=2)
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2, 4])
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    btf = synthetic(args.preset, args.size, seed=0)
+    times = {w: {s: [] for s in STAGES} for w in args.workers}
+    models = {}
+    for repeat in range(args.repeats):
+        for w in args.workers:
+            options = FitOptions(
+                clusters=args.clusters,
+                max_lobes=args.max_lobes,
+                lpca=args.lpca,
+                progress=False,
+                workers=w,
+            )
+            start, cpu = time.perf_counter(), _cpu_seconds()
+            model, _ = fit_spmm(btf, options)
+            options.timings["total"] = time.perf_counter() - start
+            options.timings["cpu"] = _cpu_seconds() - cpu
+            for s in STAGES:
+                times[w][s].append(options.timings.get(s, 0.0))
+            models.setdefault(w, model)
+            print(
+                f"repeat {repeat + 1}, {w} worker(s): {options.timings['total']:.1f} s", flush=True
+            )
+    reference = models[args.workers[0]]
+    same = all(
+        np.array_equal(getattr(m, a), getattr(reference, a), equal_nan=True)
+        for m in models.values()
+        for a in MODEL_ARRAYS
+    )
+    print(
+        f"\n{args.preset} {args.size}² × 81 × 81, {args.clusters} clusters, ≤ {args.max_lobes} "
+        f"lobes, {args.lpca} LPCA, level 0 only; {os.cpu_count()} cores, load average at the "
+        f"end {os.getloadavg()[0]:.1f}; median of {args.repeats}; every count the same model: "
+        f"{same}\n"
+    )
+    base = statistics.median(times[args.workers[0]]["total"])
+    names = [f"{s} (s)" for s in STAGES[:-1]] + ["CPU, workers included (s)"]
+    print("| workers | " + " | ".join(names) + " | speed-up (total) |")
+    print("|---" * (len(STAGES) + 2) + "|")
+    for w in args.workers:
+        medians = [statistics.median(times[w][s]) for s in STAGES]
+        cells = " | ".join(f"{m:.1f}" for m in medians)
+        print(f"| {w} | {cells} | {base / medians[-2]:.2f}× |")
+
+
+if __name__ == "__main__":
+    main()
