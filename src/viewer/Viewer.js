@@ -92,6 +92,8 @@ export const MAX_PIXEL_RATIO = 8;
 const NEAR_PLANE_M = Object.freeze({ min: 1e-5, max: 0.01 });
 /** How long after the controls' last "end" the interaction counts as over (a wheel zoom's ticks), in ms. */
 const INTERACTION_TAIL_MS = 150;
+/** A vector as a scene file holds it: [x, y, z], rounded to 1e-6 (µm for positions). */
+const rounded = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
 /**
  * The knobs a material keeps under the governor's cheaper preset: how it filters, not what it
  * costs, and its relief (issue 14: the surface would jump while dragging without it).
@@ -189,6 +191,7 @@ export class Viewer extends EventTarget {
 				else this.interactionTimer = setTimeout(() => this.setInteracting(false), INTERACTION_TAIL_MS);
 			},
 		});
+		this.lastCameraChange = null; // the camera of the last camerachange event, as JSON
 		this.cameraLimits = {}; // setCameraLimits's own limits, over those from the models' box
 		this.models = new Map(); // id → {url, root, slots: Map(slot → meshes)}
 		this.materials = new Map(); // id → {url, asset, knobs, edits, instances: Map(scale → SPMMMaterial)}
@@ -357,25 +360,33 @@ export class Viewer extends EventTarget {
 		}
 	}
 
-	/** A camera event (see the constructor) with the camera now and what moves it. */
+	/**
+	 * A camera event (see the constructor) with the camera now and what moves it. A change that
+	 * moved nothing is not one: during a drag both the controls' "change" and the rig's step report
+	 * the same frame's camera.
+	 */
 	#cameraEvent(type) {
+		const camera = this.getCamera();
+		if (type === "camerachange") {
+			const key = JSON.stringify(camera);
+			if (key === this.lastCameraChange) return;
+			this.lastCameraChange = key;
+		}
 		const source = this.cameraRig?.source ?? "none";
-		this.dispatchEvent(new CustomEvent(type, { detail: { ...this.getCamera(), source } }));
+		this.dispatchEvent(new CustomEvent(type, { detail: { ...camera, source } }));
 	}
 
 	/** The camera as a scene holds it: {position, target, fovDeg} (metres, rounded to µm; degrees). */
 	getCamera() {
-		const round = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
 		return {
-			position: round(this.camera.position),
-			target: round(this.controls.target),
+			position: rounded(this.camera.position),
+			target: rounded(this.controls.target),
 			fovDeg: this.camera.fov,
 		};
 	}
 
 	/** The current state as a scene description (what loadScene reads). */
 	getScene() {
-		const round = (v) => v.toArray().map((x) => Number(x.toFixed(6)));
 		const choices = (a) => this.alternatives?.get(`${a.model}/${a.slot}`);
 		return {
 			format: "spmm-scene",
@@ -390,7 +401,7 @@ export class Viewer extends EventTarget {
 			models: [...this.models].map(([id, m]) => ({
 				id,
 				url: m.url,
-				position: round(m.root.position),
+				position: rounded(m.root.position),
 				rotationDeg: m.root.rotation
 					.toArray()
 					.slice(0, 3)
@@ -1126,8 +1137,8 @@ export class Viewer extends EventTarget {
 	 * Moves the camera (position and target [x, y, z] in metres, fovDeg; any of them), clamped by
 	 * the camera's limits (setCameraLimits). With `durationMs` it eases there over that many
 	 * milliseconds, orbit-wise (src/viewer/CameraRig.js), along `easing` (src/viewer/cameraMath.js
-	 * EASINGS); a user interaction or another move cancels it. Returns a Promise: true when the camera is there (at once without a duration),
-	 * false when the move was cancelled.
+	 * EASINGS); a user interaction or another move cancels it. Returns a Promise: true when the
+	 * camera is there (at once without a duration), false when the move was cancelled.
 	 */
 	setCamera({ position, target, fovDeg, durationMs = 0, easing }) {
 		try {
