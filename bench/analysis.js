@@ -121,8 +121,11 @@ export function summarise(rows, extra = {}) {
 		Object.fromEntries(
 			rows.filter((r) => r.study === prefix && r.x > 1).map((r) => [r.x, (r.timeMs / one - 1) / (r.x - 1)]),
 		);
+	const textured = t("physical-textured-1");
 	const baselines = {
 		fullToPhysical: full1 / t("physical-1"),
+		fullToTextured: full1 / textured,
+		texturedToPhysical: textured / t("physical-1"),
 		btfToFull: t("btf-1") / full1,
 		extraLight: marginal("lights", full1),
 		extraLightPhysical: marginal("lights-physical", t("physical-1")),
@@ -133,7 +136,41 @@ export function summarise(rows, extra = {}) {
 		presetsToPhysical: Object.fromEntries(
 			["full", "balanced", "fast", "lobes"].map((q) => [q, t(`${q}-1`) / t("physical-1")]),
 		),
+		presetsToTextured: Object.fromEntries(
+			["full", "balanced", "fast", "lobes"].map((q) => [q, t(`${q}-1`) / textured]),
+		),
 	};
+	// The cost breakdown (issue 18): what removing each stage saves, as a share of the full frame.
+	const stages = rows
+		.filter((r) => r.study === "stages" || r.id === "lobes-1" || r.id === "base-1")
+		.map((r) => {
+			const lights = r.config?.lights ?? 1;
+			const timeRatio = r.timeMs / t(lights > 1 ? `lights-${lights}` : "full-1");
+			const names = {
+				"lobes-1": "without the residual (lobes preset)",
+				"base-1": "without lobes and residual (base)",
+			};
+			return { id: r.id, name: names[r.id] ?? r.name, lights, timeRatio, saved: 1 - timeRatio };
+		});
+	// The depth pre-pass on the shoe (issue 18): each view's frame with it over the frame without it,
+	// beside the overdraw it would remove (fragments shaded per covered pixel without it).
+	const prepass = rows
+		.filter((r) => r.study === "prepass" && r.config?.prepass)
+		.map((r) => {
+			const plain = rows.find(
+				(p) =>
+					p.study === "prepass" && !p.config?.prepass && String(p.config?.view) === String(r.config.view),
+			);
+			return {
+				id: r.id,
+				name: plain?.name ?? r.name,
+				plainMs: plain?.timeMs ?? null,
+				prepassMs: r.timeMs,
+				timeRatio: plain ? r.timeMs / plain.timeMs : null,
+				shadedPerPixel: plain?.shadedPerPixel ?? null,
+				imageRmse: r.image?.rmse ?? null,
+			};
+		});
 	const optimisations = {};
 	for (const lights of extra.unoptimisedLights ?? []) {
 		const opt = t(lights === 1 ? "full-1" : `lights-${lights}`);
@@ -142,6 +179,7 @@ export function summarise(rows, extra = {}) {
 			lobeCount: t(`unopt-1-${lights}`) / opt,
 			trianglesGrid: t(`unopt-2-${lights}`) / opt,
 			onceAFragment: t(`unopt-4-${lights}`) / opt,
+			hullCircle: t(`unopt-8-${lights}`) / opt,
 		};
 	}
 	const trade = rows.filter((r) => r.study === "trade");
@@ -152,6 +190,7 @@ export function summarise(rows, extra = {}) {
 		knobs: r.knobs,
 		timeRatio: r.timeMs / fullTrade.timeMs,
 		toPhysical: r.timeMs / t("physical-1"),
+		toTextured: r.timeMs / textured,
 		bytes: r.bytes,
 		imagePsnrDb: r.image?.psnrDb ?? null,
 		imageRmse: r.image?.rmse ?? null,
@@ -162,12 +201,13 @@ export function summarise(rows, extra = {}) {
 		tradeTable.map((r) => ({ time: r.timeRatio, error: r.imageRmse ?? Number.POSITIVE_INFINITY })),
 	);
 	for (const i of front) tradeTable[i].pareto = true;
-	return { studies, baselines, optimisations, trade: tradeTable };
+	return { studies, baselines, optimisations, stages, prepass, trade: tradeTable };
 }
 
 /**
- * The project's performance aims, each {aim, figure, met}: full quality ≤ 2× MeshPhysicalMaterial; a fast
- * preset ≤ 1× with ≤ 1 dB PSNR lost; each extra light ≤ 0.35× the one-light frame; residual
+ * The project's performance aims (issue 18), each {aim, figure, met}: full quality ≤ 2× the
+ * textured MeshPhysicalMaterial (the untextured ratio beside it); a preset ≤ 1× it with ≤ 1 dB
+ * image PSNR lost; each extra light ≤ 0.35× the one-light frame at every measured count; residual
  * interpolation ≤ half the lobe evaluation; a full-quality 256² material ≤ 12.4 MB.
  */
 export function aims(summary, sizeAim) {
@@ -176,26 +216,27 @@ export function aims(summary, sizeAim) {
 	const fastCandidates = summary.trade.filter(
 		(r) => r.id !== "trade-full" && !r.id.startsWith("trade-lookup") && r.psnrLostDb !== null,
 	);
-	const fast = fastCandidates.filter((r) => r.psnrLostDb <= 1).sort((a, c) => a.toPhysical - c.toPhysical)[0];
+	const fast = fastCandidates.filter((r) => r.psnrLostDb <= 1).sort((a, c) => a.toTextured - c.toTextured)[0];
 	const lightSlope = summary.studies.lights?.relativeSlope ?? Number.NaN;
-	const worstLight = Math.max(...Object.values(b.extraLight));
+	const marginals = Object.entries(b.extraLight);
+	const [worstCount, worstLight] = marginals.reduce((w, m) => (m[1] > w[1] ? m : w), [null, -Infinity]);
 	return [
 		{
-			aim: "full quality ≤ 2× the MeshPhysicalMaterial frame",
-			figure: `${b.fullToPhysical.toFixed(2)}×`,
-			met: b.fullToPhysical <= 2,
+			aim: "full quality ≤ 2× the textured MeshPhysicalMaterial frame",
+			figure: `${b.fullToTextured.toFixed(2)}× (${b.fullToPhysical.toFixed(2)}× the untextured one)`,
+			met: b.fullToTextured <= 2,
 		},
 		{
-			aim: "a fast preset ≤ 1× MeshPhysicalMaterial with ≤ 1 dB PSNR lost",
+			aim: "a preset ≤ 1× the textured MeshPhysicalMaterial with ≤ 1 dB image PSNR lost",
 			figure: fast
-				? `${fast.name}: ${fast.toPhysical.toFixed(2)}×, ${fast.psnrLostDb.toFixed(2)} dB lost`
+				? `${fast.name}: ${fast.toTextured.toFixed(2)}×, ${fast.psnrLostDb.toFixed(2)} dB lost`
 				: "no setting within 1 dB",
-			met: Boolean(fast && fast.toPhysical <= 1),
+			met: Boolean(fast && fast.toTextured <= 1),
 		},
 		{
-			aim: "each extra light ≤ 0.35× the one-light frame",
-			figure: `${lightSlope.toFixed(3)}× (fitted slope; worst marginal ${worstLight.toFixed(3)}×)`,
-			met: lightSlope <= 0.35,
+			aim: "each extra light ≤ 0.35× the one-light frame, at every count measured",
+			figure: `worst ${worstLight.toFixed(3)}× at ${worstCount} lights (fitted slope ${lightSlope.toFixed(3)}×)`,
+			met: marginals.length > 0 && worstLight <= 0.35,
 		},
 		{
 			aim: "residual interpolation ≤ half the lobe evaluation cost",

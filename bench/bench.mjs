@@ -5,8 +5,9 @@
 // OUT/*.png, and prints a short table; docs/benchmarks.md says what each study measures and
 // `--help` lists the options. The test command runs `--quick` once so that the benchmark cannot
 // rot; `--junit` records that run as one test case, "it ran and wrote its JSON".
-import { mkdirSync } from "node:fs";
+import { mkdirSync, readFileSync } from "node:fs";
 import { cpus } from "node:os";
+import { join } from "node:path";
 import { benchDocument } from "./benchDocument.js";
 import { materialFolder, prepareBTF, prepareTradeMaterial } from "./benchMaterials.js";
 import { BENCH_USAGE, parseBenchOptions } from "./benchOptions.js";
@@ -38,7 +39,8 @@ const { quick, size, rounds, frames, warmup, outDir, jsonPath } = options;
 const main = options.material;
 const btf = prepareBTF();
 const trade = prepareTradeMaterial(btf, { quick });
-const rows = plan(trade, { quick, main });
+const mainManifest = JSON.parse(readFileSync(join(materialFolder(main), "manifest.json"), "utf8"));
+const rows = plan(trade, { quick, main, mainManifest });
 
 const page = await openFramePage();
 let results;

@@ -10,7 +10,15 @@ import { PYTHON, REPO, SPMM } from "./repoPaths.js";
 const TIERS = ["full", "high", "medium", "low"];
 
 const run = (command, args) => execFileSync(command, args, { stdio: ["ignore", "inherit", "inherit"] });
-const readJson = (path) => JSON.parse(readFileSync(join(REPO, path), "utf8"));
+// The fit report is Python's json, which writes an exact level's PSNR as Infinity (and NaN where
+// there is none): JSON.parse refuses those tokens, so they become 1e999 (parsed as Infinity) and null.
+const readJson = (path) =>
+	JSON.parse(
+		readFileSync(join(REPO, path), "utf8").replace(
+			/(?<=[:[,]\s*)(-?)Infinity|NaN(?=\s*[,\]}])/g,
+			(token, sign) => (token === "NaN" ? "null" : `${sign}1e999`),
+		),
+	);
 
 /**
  * tiny-weave 16² (seed 0: the BTF the demo's demo-weave was fitted from), as the float texture

@@ -13,6 +13,9 @@ export const DEMO_MATERIALS = ["corduroy", "demo-weave", "wool-knit", "leather",
 /** The id of the reference row: full quality, one light; every other frame is timed against it. */
 export const REFERENCE_ROW = "full-1";
 
+/** Light counts of the lights study: every count from 1 to 8 (issue 18's aim holds at each). */
+export const lightCounts = (quick) => (quick ? [1, 2] : [1, 2, 3, 4, 5, 6, 7, 8]);
+
 /** Light counts of the unoptimised-shader rows. */
 export const unoptimisedLights = (quick) => (quick ? [2] : [1, 4]);
 
@@ -32,9 +35,10 @@ export function effectiveKnobs(manifest, { quality = "full", ...knobs }) {
  * The rows of a run, each {id, study, name, x, config}: config is what bench/frame.js builds
  * (mode, materials, knobs, lights, scale, segments, bands, lookup), x the study's abscissa.
  * @param {{url: string, btfUrl: string, manifest: object}} trade - the trade study's material
- * @param {{quick: boolean, main: string}} options - main: the main material's URL
+ * @param {{quick: boolean, main: string, mainManifest?: object}} options - main: the main
+ *   material's URL; mainManifest its manifest (the stage rows turn its families off one by one)
  */
-export function plan(trade, { quick, main }) {
+export function plan(trade, { quick, main, mainManifest }) {
 	const rows = [];
 	const add = (id, study, name, config, x) => rows.push({ id, study, name, x, config });
 	const spmm = (knobs = { quality: "full" }, extra = {}) => ({
@@ -56,6 +60,15 @@ export function plan(trade, { quick, main }) {
 		spmm({ residual: "none", families: [] }),
 	);
 	add("physical-1", "baselines", "MeshPhysicalMaterial", { mode: "physical", materials: [], lights: 1 });
+	// What a web developer would put on a product page instead (issue 18): the full texture set
+	// at the main material's texel density.
+	const texels = mainManifest?.texels?.width ?? 32;
+	add("physical-textured-1", "baselines", "MeshPhysicalMaterial, textured", {
+		mode: "physical-textured",
+		materials: [],
+		textureSize: texels,
+		lights: 1,
+	});
 	add("btf-1", "baselines", "raw BTF (nine samples)", {
 		mode: "btf",
 		materials: [trade.url],
@@ -103,8 +116,15 @@ export function plan(trade, { quick, main }) {
 			2 * w * (h - 1),
 		);
 	// Study 4 (Fig. 5b): directional lights; MeshPhysicalMaterial beside it.
+	for (const n of lightCounts(quick))
+		add(
+			`lights-${n}`,
+			"lights",
+			`SPMM full, ${n} lights`,
+			n > 1 ? spmm(undefined, { lights: n }) : spmm(),
+			n,
+		);
 	for (const n of pick([1, 2, 4, 8], [1, 2])) {
-		add(`lights-${n}`, "lights", `SPMM full, ${n} lights`, spmm(undefined, { lights: n }), n);
 		add(
 			`lights-physical-${n}`,
 			"lights-physical",
@@ -121,6 +141,7 @@ export function plan(trade, { quick, main }) {
 			[1, "without the per-texel lobe count"],
 			[2, "without the grid/map (linear search)"],
 			[4, "without once-a-fragment work"],
+			[8, "without the hull's inside circle (every edge visited)"],
 		])
 			add(
 				`unopt-${flags}-${lights}`,
@@ -128,6 +149,64 @@ export function plan(trade, { quick, main }) {
 				`${what}, ${lights} light${lights > 1 ? "s" : ""}`,
 				spmm({ quality: "full", unoptimised: flags }, { lights }),
 				flags,
+			);
+
+	// The cost breakdown by stage (issue 18): each row removes one stage from the reference frame
+	// (the lobes preset removes the residual, base-1 the lobes too); the time it saves is the
+	// stage's cost. The triangle lookups are replaced by fixed weights (SPMM_BENCH_SKIP), the
+	// families turned off one at a time, the LPCA terms counted down.
+	const stage = (id, name, knobs, extra) => add(`stage-${id}`, "stages", name, spmm(knobs, extra));
+	stage("no-tonemap", "without tone mapping", { quality: "full" }, { toneMapped: false });
+	stage(
+		"no-light-lookup",
+		"without the light's triangle lookup",
+		{ quality: "full" },
+		{ defines: { SPMM_BENCH_SKIP: 1 } },
+	);
+	stage(
+		"no-view-lookup",
+		"without the view's triangle lookup",
+		{ quality: "full" },
+		{ defines: { SPMM_BENCH_SKIP: 2 } },
+	);
+	const main0 = mainManifest?.model;
+	for (let k = 0; k < (main0?.lpcaComponents ?? 0); k++)
+		stage(`lpca-${k}`, `LPCA ${k} of ${main0.lpcaComponents} terms`, { quality: "full", lpcaComponents: k });
+	const families = main0?.families ?? [];
+	if (families.length > 1)
+		for (const family of quick ? families.slice(0, 1) : families)
+			stage(`without-${family}`, `without the ${family} lobes`, {
+				quality: "full",
+				families: families.filter((f) => f !== family),
+			});
+	for (const lights of quick ? [1] : [1, 4])
+		stage(
+			`hoisted-${lights}`,
+			`lobes hoisted out of the light loop (Silva et al. 2012), ${lights} light${lights > 1 ? "s" : ""}`,
+			{ quality: "full" },
+			{ lights, defines: { SPMM_HOIST_LOBES: 1 } },
+		);
+
+	// The depth pre-pass (issue 18) on the demo's shoe, one SPMM a slot, from the front and from
+	// behind into its opening (where the lining shows): without and with it.
+	for (const [view, direction] of [
+		["front", [0.6, 0.45, 0.66]],
+		["heel", [-0.35, 0.75, -0.55]],
+	])
+		for (const on of [false, true])
+			add(
+				`shoe-${view}-${on ? "prepass" : "plain"}`,
+				"prepass",
+				`shoe from the ${view}${on ? ", depth pre-pass" : ""}`,
+				{
+					mode: "spmm",
+					model: "/models/shoe.glb",
+					view: direction,
+					materials: DEMO_MATERIALS,
+					knobs: { quality: "full" },
+					lights: 1,
+					...(on ? { prepass: true } : {}),
+				},
 			);
 
 	// The speed/accuracy trade on the material with a raw BTF: presets, then one knob at a time.

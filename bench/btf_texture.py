@@ -24,6 +24,13 @@ def btf_texture(abrdf):
     return out
 
 
+def _relative(path):
+    """path relative to the repository when inside it (bench.json is committed), else its name."""
+    path = Path(path).resolve()
+    repo = Path(__file__).resolve().parents[1]
+    return str(path.relative_to(repo)) if path.is_relative_to(repo) else path.name
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("btf", help="BTF archive (.npz, spmm synth)")
@@ -43,7 +50,7 @@ def main(argv=None):
         "lights": n_l,
         "views": n_v,
         "peak": float(np.max(btf.abrdf)),
-        "source": str(args.btf),
+        "source": _relative(args.btf),  # committed reports name no machine path
     }
     (out / "btf.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(f"wrote {out}/btf.f32 ({data.nbytes / 1e6:.1f} MB) and btf.json")

@@ -59,7 +59,7 @@ export function timingMethod(scenes, framesEach) {
  * `refMs`).
  */
 export function rowTimes(scene, method, refMs) {
-	const { wallMs, gpuMs, disjoint, coverage, triangles, id } = scene;
+	const { wallMs, gpuMs, disjoint, coverage, triangles, shadedPerPixel, id } = scene;
 	const rel = method === "gpu" ? scene.relGpu : scene.relWall;
 	return {
 		scene: id,
@@ -68,6 +68,7 @@ export function rowTimes(scene, method, refMs) {
 		disjoint,
 		coverage,
 		triangles,
+		...(shadedPerPixel === undefined ? {} : { shadedPerPixel }),
 		wall: spread(wallMs),
 		gpu: gpuMs.length ? spread(gpuMs) : null,
 		relative: rel,

@@ -1,23 +1,33 @@
 import {
+	AdditiveBlending,
+	Box3,
 	Color,
+	DataTexture,
 	DirectionalLight,
 	FloatType,
+	LinearMipmapLinearFilter,
 	Mesh,
 	MeshPhysicalMaterial,
 	NearestFilter,
 	NeutralToneMapping,
 	PerspectiveCamera,
+	RepeatWrapping,
 	RGBAFormat,
 	Scene,
+	ShaderMaterial,
+	Sphere,
 	SphereGeometry,
 	SRGBColorSpace,
 	Vector2,
+	Vector3,
 	WebGLRenderer,
 	WebGLRenderTarget,
 } from "three";
+import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 import { SPMMLoader } from "../src/material/SPMMLoader.js";
 import { SPMMMaterial } from "../src/material/SPMMMaterial.js";
 import { BTFMaterial, loadBTF } from "./BTFMaterial.js";
+import { DepthPrepass } from "./DepthPrepass.js";
 import { FrameTimer } from "./frameTimer.js";
 
 // Frame-time harness of `npm run bench` (bench/bench.mjs drives it): a sphere in a
@@ -35,6 +45,8 @@ renderer.toneMapping = NeutralToneMapping;
 const gl = renderer.getContext();
 const assets = new Map();
 const btfs = new Map();
+const models = new Map();
+const prepass = new DepthPrepass();
 let reference = null; // the float image that benchImage compares with
 
 const cached = (map, key, load) => {
@@ -61,6 +73,85 @@ function physical() {
 		sheenRoughness: 0.5,
 		sheenColor: new Color(0.8, 0.7, 0.6),
 	});
+}
+
+/**
+ * A size × size RGBA8 texture of a procedural twill (the bench's stand-in for a textile's
+ * texture set), repeated (8, 4) times over the sphere like the SPMM's uvScale, with mipmaps and
+ * trilinear filtering, as a web developer's texture set would be; `value(u, v, i, j)` gives RGBA
+ * in 0…1 for thread (i, j) of an 8 × 8 weave at texel (u, v).
+ */
+function weaveTexture(size, value, srgb) {
+	const data = new Uint8Array(size * size * 4);
+	for (let y = 0; y < size; y++)
+		for (let x = 0; x < size; x++) {
+			const u = (x + 0.5) / size;
+			const v = (y + 0.5) / size;
+			const rgba = value(u, v, Math.floor(8 * u), Math.floor(8 * v));
+			for (let c = 0; c < 4; c++)
+				data[4 * (y * size + x) + c] = Math.round(255 * Math.min(1, Math.max(0, rgba[c])));
+		}
+	const texture = new DataTexture(data, size, size, RGBAFormat);
+	texture.wrapS = texture.wrapT = RepeatWrapping;
+	texture.repeat.set(8, 4);
+	texture.generateMipmaps = true;
+	texture.minFilter = LinearMipmapLinearFilter;
+	if (srgb) texture.colorSpace = SRGBColorSpace;
+	texture.needsUpdate = true;
+	return texture;
+}
+
+/**
+ * MeshPhysicalMaterial with a full texture set at the SPMM's texel density (issue 18): base
+ * colour, normal, roughness, sheen colour and sheen roughness maps of `size`² texels (the main
+ * material's level 0), repeated like the SPMM.
+ */
+function texturedPhysical(size) {
+	const warp = (i, j) => (i + j) % 4 < 2; // a 2/2 twill: which thread is on top
+	const height = (u, v, i, j) =>
+		warp(i, j) ? Math.sin(Math.PI * ((8 * v) % 1)) : Math.sin(Math.PI * ((8 * u) % 1));
+	const map = weaveTexture(
+		size,
+		(_u, _v, i, j) => (warp(i, j) ? [0.45, 0.25, 0.18, 1] : [0.6, 0.38, 0.26, 1]),
+		true,
+	);
+	const normalMap = weaveTexture(size, (u, v, i, j) => {
+		const e = 1 / size;
+		const dx = (height(u + e, v, i, j) - height(u - e, v, i, j)) / 2;
+		const dy = (height(u, v + e, i, j) - height(u, v - e, i, j)) / 2;
+		return [0.5 - dx, 0.5 - dy, 1, 1];
+	});
+	// roughness in G (three reads roughnessMap.g), sheen roughness in A (sheenRoughnessMap.a)
+	const roughnessMap = weaveTexture(size, (_u, _v, i, j) => [
+		1,
+		warp(i, j) ? 0.65 : 0.8,
+		1,
+		warp(i, j) ? 0.4 : 0.6,
+	]);
+	const sheenColorMap = weaveTexture(
+		size,
+		(_u, _v, i, j) => (warp(i, j) ? [0.8, 0.7, 0.6, 1] : [0.7, 0.6, 0.5, 1]),
+		true,
+	);
+	const material = new MeshPhysicalMaterial({
+		color: 0xffffff,
+		map,
+		normalMap,
+		roughness: 1,
+		roughnessMap,
+		sheen: 1,
+		sheenRoughness: 1,
+		sheenRoughnessMap: roughnessMap,
+		sheenColor: 0xffffff,
+		sheenColorMap,
+	});
+	const textures = [map, normalMap, roughnessMap, sheenColorMap];
+	const dispose = material.dispose.bind(material);
+	material.dispose = () => {
+		for (const t of textures) t.dispose();
+		dispose();
+	};
+	return material;
 }
 
 /** Share of a unit disk above height y (the sphere seen from far away). */
@@ -103,6 +194,11 @@ async function spmmMaterial(url, config) {
 	const { quality, ...knobs } = config.knobs ?? {};
 	if (quality) material.quality = quality;
 	material.setKnobs(knobs);
+	if (config.defines) {
+		material.defines = { ...material.defines, ...config.defines };
+		material.needsUpdate = true;
+	}
+	if (config.toneMapped === false) material.toneMapped = false;
 	if (config.lookup !== undefined) {
 		material.defines = { ...material.defines, SPMM_TRIANGLE_LOOKUP: config.lookup };
 		material.needsUpdate = true;
@@ -111,13 +207,98 @@ async function spmmMaterial(url, config) {
 }
 
 /**
- * @typedef {{materials: string[], mode: "spmm"|"physical"|"btf", btf?: string, knobs?: object,
- *   lookup?: number, lights: number, size: number, scale?: number, segments?: number[],
+ * @typedef {{materials: string[], mode: "spmm"|"physical"|"physical-textured"|"btf", btf?: string,
+ *   knobs?: object, lookup?: number, defines?: object, toneMapped?: boolean, textureSize?: number, lights: number, size: number, scale?: number, segments?: number[],
  *   bands?: number}} SceneConfig
  */
 
+/**
+ * A glTF model (the demo's shoe, issue 18's depth pre-pass study) with one SPMM a mesh, the
+ * config's materials in turn, seen from direction config.view (default front-right-above).
+ */
+async function buildModelScene(config) {
+	const gltf = await cached(models, config.model, (url) => new GLTFLoader().loadAsync(url));
+	const root = gltf.scene.clone(true);
+	const materials = [];
+	let k = 0;
+	const meshes = [];
+	root.traverse((o) => {
+		if (o.isMesh) meshes.push(o);
+	});
+	for (const mesh of meshes) {
+		const material = await spmmMaterial(config.materials[k++ % config.materials.length], config);
+		mesh.material = material;
+		materials.push(material);
+	}
+	const scene = new Scene();
+	scene.add(root, ...lights(config.lights));
+	const sphere = new Box3().setFromObject(root).getBoundingSphere(new Sphere());
+	const camera = new PerspectiveCamera(30, 1, sphere.radius / 20, sphere.radius * 20);
+	// 0.7 of the distance at which the bounding sphere touches the frame: a long shoe's sphere is
+	// much larger than its silhouette.
+	const distance = (0.7 * sphere.radius) / Math.sin((15 * Math.PI) / 180);
+	const view = new Vector3(...(config.view ?? [0.6, 0.45, 0.66])).normalize();
+	camera.position.copy(sphere.center).addScaledVector(view, distance);
+	camera.lookAt(sphere.center);
+	const triangles = meshes.reduce(
+		(n, m) => n + (m.geometry.index?.count ?? m.geometry.attributes.position.count) / 3,
+		0,
+	);
+	return {
+		scene,
+		camera,
+		dispose: () => {
+			for (const m of materials) m.dispose();
+		},
+		triangles,
+	};
+}
+
+/** Renders a built scene: with the depth pre-pass when its config asks for it. */
+function draw(built) {
+	if (built.prepass) prepass.renderScene(renderer, built.scene, built.camera);
+	else renderer.render(built.scene, built.camera);
+}
+
+/**
+ * Fragments shaded per covered pixel in the draw order of `built` (with the depth test, as the
+ * SPMM pass runs): every fragment that passes adds 1 to a float target.
+ */
+function overdraw(built, size) {
+	const target = new WebGLRenderTarget(size, size, { type: FloatType, format: RGBAFormat });
+	const counter = new ShaderMaterial({
+		vertexShader: "void main() { gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0); }",
+		fragmentShader: "void main() { gl_FragColor = vec4(1.0); }",
+		blending: AdditiveBlending,
+		depthTest: true,
+		depthWrite: true,
+	});
+	const override = built.scene.overrideMaterial;
+	try {
+		built.scene.overrideMaterial = counter;
+		renderer.setRenderTarget(target);
+		renderer.setClearColor(0x000000, 0);
+		draw(built); // the pre-pass keeps its own material and restores the counter after it
+		const pixels = new Float32Array(size * size * 4);
+		renderer.readRenderTargetPixels(target, 0, 0, size, size, pixels);
+		let shaded = 0;
+		let covered = 0;
+		for (let i = 0; i < pixels.length; i += 4) {
+			shaded += pixels[i];
+			if (pixels[i] > 0) covered++;
+		}
+		return shaded / Math.max(covered, 1);
+	} finally {
+		built.scene.overrideMaterial = override;
+		renderer.setRenderTarget(null);
+		target.dispose();
+		counter.dispose();
+	}
+}
+
 /** @param {SceneConfig} config */
 async function buildScene(config) {
+	if (config.model) return { ...(await buildModelScene(config)), prepass: Boolean(config.prepass) };
 	const scene = new Scene();
 	const camera = new PerspectiveCamera(30, 1, 0.1, 100);
 	camera.position.set(0, 0, 1 / Math.sin((15 * Math.PI) / 180)); // the unit sphere touches the frame
@@ -128,6 +309,8 @@ async function buildScene(config) {
 	let materials;
 	if (config.mode === "physical") {
 		materials = [physical()];
+	} else if (config.mode === "physical-textured") {
+		materials = [texturedPhysical(config.textureSize ?? 32)];
 	} else if (config.mode === "btf") {
 		const asset = await cached(assets, config.materials[0], (u) => new SPMMLoader().loadAsync(u));
 		const btf = await cached(btfs, config.btf, loadBTF);
@@ -173,13 +356,15 @@ window.benchPrepare = async (id, config) => {
 	const built = await buildScene(config);
 	const pixel = new Uint8Array(4);
 	for (let i = 0; i < Math.max(1, config.warmup); i++) {
-		renderer.render(built.scene, built.camera);
+		draw(built);
 		gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
 		await nextTask();
 	}
 	prepared.set(id, built);
-	renderer.render(built.scene, built.camera); // read back in the same task: the buffer is kept
-	return { coverage: coverage(config.size), triangles: built.triangles };
+	const shadedPerPixel = config.model ? overdraw(built, config.size) : undefined;
+	renderer.setClearColor(0x000000, 0);
+	draw(built); // read back in the same task: the buffer is kept
+	return { coverage: coverage(config.size), triangles: built.triangles, shadedPerPixel };
 };
 
 /**
@@ -189,14 +374,14 @@ window.benchPrepare = async (id, config) => {
  * @returns {Promise<{wallMs: number[], gpuMs: number[], timer: string|null, disjoint: number}>}
  */
 window.benchFrames = async (id, frames) => {
-	const { scene, camera } = prepared.get(id);
+	const built = prepared.get(id);
 	const pixel = new Uint8Array(4);
 	const timer = new FrameTimer(gl);
 	const wallMs = [];
 	for (let i = 0; i < frames; i++) {
 		const start = performance.now();
 		timer.begin();
-		renderer.render(scene, camera);
+		draw(built);
 		timer.end();
 		gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
 		wallMs.push(performance.now() - start);
@@ -228,7 +413,8 @@ window.benchRelease = () => {
  */
 window.benchImage = async (config, options = {}) => {
 	const { size } = config;
-	const { scene, camera, dispose } = await buildScene(config);
+	const built = await buildScene(config);
+	const { dispose } = built;
 	const target = new WebGLRenderTarget(size, size, {
 		type: FloatType,
 		format: RGBAFormat,
@@ -238,14 +424,14 @@ window.benchImage = async (config, options = {}) => {
 	try {
 		renderer.setRenderTarget(target);
 		renderer.setClearColor(0x000000, 0);
-		renderer.render(scene, camera);
+		draw(built);
 		const pixels = new Float32Array(size * size * 4);
 		renderer.readRenderTargetPixels(target, 0, 0, size, size, pixels);
 		renderer.setRenderTarget(null);
 		let preview = null;
 		if (options.preview) {
 			renderer.setSize(size, size, false);
-			renderer.render(scene, camera);
+			draw(built);
 			preview = canvas.toDataURL("image/png");
 		}
 		let nonFinite = 0;

@@ -32,7 +32,7 @@ export function shortTable(doc) {
 	const s = doc.summary;
 	const lines = [
 		`timing: ${doc.timing.method} (${doc.machine.renderer})`,
-		`full / MeshPhysicalMaterial: ${f(s.baselines.fullToPhysical)}×   raw BTF / full: ${f(s.baselines.btfToFull)}×`,
+		`full / MeshPhysicalMaterial textured: ${f(s.baselines.fullToTextured)}×, untextured: ${f(s.baselines.fullToPhysical)}×   raw BTF / full: ${f(s.baselines.btfToFull)}×`,
 		`slopes (relative to the one-light full frame): coverage ${f(s.studies.coverage?.relativeSlope, 3)} per 100 %, ` +
 			`materials ${f(s.studies.materials?.relativeSlope, 3)} per SPMM, triangles ${f((s.studies.triangles?.relativeSlope ?? Number.NaN) * 1e5, 3)} per 10⁵, ` +
 			`lights ${f(s.studies.lights?.relativeSlope, 3)} per light`,
@@ -115,17 +115,57 @@ export function markdownReport(doc, { plots = [], previews = {} } = {}) {
 			Object.keys(b.extraLight).map((n) => [n, f(b.extraLight[n], 3), f(b.extraLightPhysical[n], 3)]),
 		),
 		"",
+		"## Where the time goes",
+		"",
+		"Each row removes one stage from the full frame of the main material (one light unless it says so) " +
+			"and gives its time over the full frame with the same lights; 1 − that is what the stage costs. " +
+			"Rows without a triangle lookup use fixed weights (SPMM_BENCH_SKIP, shaders/evaluate_spmm.glsl); " +
+			"the hoisted rows compile Silva et al. 2012's lobe arrays (SPMM_HOIST_LOBES) instead of " +
+			"fetching each lobe in the light loop, so that their ratio above 1 is what issue 18's cut bought.",
+		"",
+		table(
+			["frame", "time / full", "stage's share"],
+			(s.stages ?? []).map((r) => [r.name, `${f(r.timeRatio)}×`, pct(r.saved)]),
+		),
+		"",
+		"### A depth pre-pass against overdraw (the demo's shoe)",
+		"",
+		"The SPMM meshes drawn depth-only first (bench/DepthPrepass.js, the same `invariant gl_Position`), " +
+			"then shaded with depthFunc EQUAL, so each covered pixel is shaded once. Without it a pixel is " +
+			"shaded as often as the column below says; the image with it is checked equal to the bit.",
+		"",
+		table(
+			[
+				"view",
+				"shaded fragments per covered pixel",
+				"without (ms)",
+				"with (ms)",
+				"with / without",
+				"image RMSE",
+			],
+			(s.prepass ?? []).map((r) => [
+				r.name,
+				f(r.shadedPerPixel, 3),
+				f(r.plainMs, 1),
+				f(r.prepassMs, 1),
+				`${f(r.timeRatio)}×`,
+				f(r.imageRmse, 3),
+			]),
+		),
+		"",
 		"## Baselines",
 		"",
 		table(
 			["ratio", "value"],
 			[
-				["SPMM full / MeshPhysicalMaterial (1 light)", `${f(b.fullToPhysical)}×`],
+				["SPMM full / MeshPhysicalMaterial textured (1 light)", `${f(b.fullToTextured)}×`],
+				["SPMM full / MeshPhysicalMaterial untextured (1 light)", `${f(b.fullToPhysical)}×`],
+				["MeshPhysicalMaterial textured / untextured", `${f(b.texturedToPhysical)}×`],
 				["raw BTF interpolation / SPMM full", `${f(b.btfToFull)}×`],
 				["residual cost / lobe cost, (full − lobes) / (lobes − base)", `${f(b.residualToLobes)}×`],
 				...Object.entries(b.presetsToFull).map(([q, r]) => [
 					`preset ${q} / full (main material)`,
-					`${f(r)}× (${f(b.presetsToPhysical[q])}× MeshPhysicalMaterial)`,
+					`${f(r)}× (${f(b.presetsToTextured?.[q])}× textured, ${f(b.presetsToPhysical[q])}× untextured MeshPhysicalMaterial)`,
 				]),
 			],
 		),
@@ -133,13 +173,21 @@ export function markdownReport(doc, { plots = [], previews = {} } = {}) {
 		"What each optimisation buys (frame time with it turned off, SPMM_UNOPTIMISED, over the optimised shader):",
 		"",
 		table(
-			["lights", "unoptimised (all off)", "no lobe count", "linear triangle search", "per-light recompute"],
+			[
+				"lights",
+				"unoptimised (all off)",
+				"no lobe count",
+				"linear triangle search",
+				"per-light recompute",
+				"every hull edge",
+			],
 			Object.entries(s.optimisations).map(([n, o]) => [
 				n,
 				`${f(o.unoptimisedToOptimised)}×`,
 				`${f(o.lobeCount)}×`,
 				`${f(o.trianglesGrid)}×`,
 				`${f(o.onceAFragment)}×`,
+				`${f(o.hullCircle)}×`,
 			]),
 		),
 		plot("baselines.png", "baselines"),
@@ -156,7 +204,7 @@ export function markdownReport(doc, { plots = [], previews = {} } = {}) {
 			[
 				"setting",
 				"time / full",
-				"× MeshPhysical",
+				"× textured MeshPhysical",
 				"bytes",
 				"image PSNR dB",
 				"lost dB",
@@ -166,7 +214,7 @@ export function markdownReport(doc, { plots = [], previews = {} } = {}) {
 			s.trade.map((r) => [
 				r.name,
 				f(r.timeRatio),
-				f(r.toPhysical),
+				f(r.toTextured),
 				mb(r.bytes),
 				f(r.imagePsnrDb),
 				f(r.psnrLostDb),
@@ -260,6 +308,8 @@ export function markdownReport(doc, { plots = [], previews = {} } = {}) {
 			["lights", "Lights (SPMM full)"],
 			["lights-physical", "Lights (MeshPhysicalMaterial)"],
 			["unoptimised", "Unoptimised shader"],
+			["stages", "Stages (main material)"],
+			["prepass", "Depth pre-pass (shoe)"],
 			["trade", "Trade (trade material)"],
 		].flatMap(([study, title]) =>
 			rows(study).length ? [`### ${title}`, "", rowTable(rows(study)), ""] : [],

@@ -19,7 +19,15 @@ DirectionWeights direction_weights(vec3 w, sampler2D table, ivec4 sections, ivec
 	}
 	vec2 p = w.xy;
 	float attenuation = 1.0;
-	float g = hull_gauge(p, table, sections);
+	float g = 0.0;
+#if !defined(SPMM_UNOPTIMISED) || (SPMM_UNOPTIMISED & 8) == 0
+	// Inside the circle whose squared radius the first hull edge's w holds (insideRadius2,
+	// src/material/directionTables.js) the gauge is <= 1 without visiting the edges: the edge
+	// loop is a fetch an edge (24 at UBO2003's 81 directions) and most directions are inside
+	// (issue 18). The branch taken is the same, so the weights are too.
+	if (sections.y > sections.x && dot(p, p) > SPMM_TABLE_TEXEL(table, sections.x).w)
+#endif
+		g = hull_gauge(p, table, sections);
 	if (g > 1.0) {
 		// Outside the measured hull: move radially onto the boundary, fade to 0 at the horizon.
 		p /= g;

@@ -4,9 +4,17 @@
 // Specialisation, so that a shader holds only what a material uses: SPMM_MAX_LOBES lobes at most
 // (the loop bound, at most SPMM_MAX_LOBES_PER_TEXEL), SPMM_RESIDUAL_MODE 0 none / 1 mean /
 // 2 mean + LPCA, SPMM_LPCA components used, SPMM_FAMILY_<NAME> per family. What does not depend
-// on the light (texel fetches, lobe frames, the view direction in each lobe frame, the view
-// triangle and weights, LPCA coefficients) is done once per fragment in spmm_prepare_texel (Silva
-// et al. 2012, section 3.1); spmm_light adds what each light needs. The texel is any level's
+// on the light (the texel fetch, the view triangle and weights, LPCA coefficients) is done once
+// per fragment in spmm_prepare_texel (Silva et al. 2012, section 3.1); spmm_light adds what each
+// light needs.
+//
+// The lobes (issue 18): Silva et al. 2012 also hoist each lobe's fetches, frame and view
+// direction out of the light loop, into per-fragment arrays. On SwiftShader those arrays, read
+// with the lobe loop's index, live in memory, and reading them back cost more than fetching the
+// lobe again: `npm run bench` measured the frame 0.6-0.7x as long at one light, and shorter at
+// every count up to 8, with lobe_sum_packed fetching its lobes itself (as its numpy twin does).
+// SPMM_HOIST_LOBES 1 compiles the hoisted arrays instead (the benchmark's row for it; a GPU whose
+// compiler keeps such arrays in registers may prefer it at many lights). The texel is any level's
 // (the atlases of the prefiltered pyramid, issue 13): select_texel (texel_select.glsl) picks one
 // per sample for stochastic filtering, nearest_texel the level-0 texel under uv.
 //
@@ -15,7 +23,18 @@
 // 1 every texel runs SPMM_MAX_LOBES lobes whatever its lobe count (the count layers are zero
 // weights, so the value is the same), 2 the linear triangle search (SPMM_TRIANGLE_LOOKUP 0),
 // 4 everything recomputed for every light (texel fetches, lobe frames, the view triangle and
-// weights inside the light loop). 7 is the paper's unoptimised shader.
+// weights inside the light loop). 7 is the paper's unoptimised shader. 8 (issue 18) visits every
+// hull edge for every direction (direction_weights.glsl), as before its inside circle.
+//
+// SPMM_BENCH_SKIP (benchmarks only, the cost breakdown of issue 18; absent or 0 in the viewer)
+// replaces a triangle lookup by fixed ids and weights, so that the frame without it shows what
+// it costs (the values are then wrong): 1 the light's, 2 the view's.
+#ifndef SPMM_BENCH_SKIP
+#define SPMM_BENCH_SKIP 0
+#endif
+#ifndef SPMM_HOIST_LOBES
+#define SPMM_HOIST_LOBES 0
+#endif
 #ifndef SPMM_UNOPTIMISED
 #define SPMM_UNOPTIMISED 0
 #endif
@@ -36,6 +55,30 @@
 #error SPMM_MAX_LOBES is above SPMM_MAX_LOBES_PER_TEXEL, maxLobesPerTexel of schemas/constants.json
 #endif
 
+// One lobe slot of a texel: its weight, family, parameters (roughness-edited) and frame.
+struct SPMMLobe {
+	vec3 weight;
+	int family;
+	vec3 params;
+	mat3 frame;
+};
+
+// Lobe slot j of atlas texel xy: the lobe texture's layer j, then the lobe table's two texels.
+SPMMLobe spmm_lobe(ivec2 xy, int j) {
+	uvec4 slot = texelFetch(spmmLobes, ivec3(xy, j), 0);
+	SPMMLobe lobe;
+	lobe.weight = vec3(unpackHalf2x16(slot.r).x, unpackHalf2x16(slot.g).x, unpackHalf2x16(slot.b).x);
+	int index = int(slot.a);
+	// Lobe table: SPMM_TEXELS_PER_LOBE texels a lobe, SPMM_LOBES_PER_ROW lobes a row.
+	ivec2 at = ivec2(SPMM_TEXELS_PER_LOBE * (index % SPMM_LOBES_PER_ROW), index / SPMM_LOBES_PER_ROW);
+	vec4 a = texelFetch(spmmLobeTable, at, 0);
+	vec4 b = texelFetch(spmmLobeTable, at + ivec2(1, 0), 0);
+	lobe.family = int(a.x + 0.5);
+	lobe.params = spmmRoughnessScale == 1.0 ? a.yzw : edit_lobe_params(lobe.family, a.yzw, spmmRoughnessScale);
+	lobe.frame = lobe_frame(b.xyz, b.w);
+	return lobe;
+}
+
 struct SPMMFragment {
 	ivec3 texel; // atlas x, atlas y, level
 	int cluster; // level-local
@@ -44,11 +87,13 @@ struct SPMMFragment {
 	int lpcaCount; // LPCA terms used: min(SPMM_LPCA, the level's K)
 	vec3 wo;
 	DirectionWeights view;
+#if SPMM_HOIST_LOBES
 	vec3 weight[SPMM_MAX_LOBES];
 	int family[SPMM_MAX_LOBES];
 	vec3 params[SPMM_MAX_LOBES];
 	mat3 frame[SPMM_MAX_LOBES];
 	vec3 woLocal[SPMM_MAX_LOBES];
+#endif
 #if SPMM_LPCA > 0
 	float lpca[SPMM_LPCA];
 #endif
@@ -94,6 +139,7 @@ SPMMFragment spmm_prepare_texel(ivec3 texel, vec3 wo) {
 	f.residualBase = residual.x + f.cluster * (1 + residual.y);
 	f.lpcaCount = min(SPMM_LPCA, residual.y);
 	f.wo = wo;
+#if SPMM_HOIST_LOBES
 	for (int j = 0; j < SPMM_MAX_LOBES; j++) {
 		f.weight[j] = vec3(0.0);
 		f.family[j] = -1;
@@ -103,20 +149,20 @@ SPMMFragment spmm_prepare_texel(ivec3 texel, vec3 wo) {
 		if (j >= f.count) {
 			continue;
 		}
-		uvec4 slot = texelFetch(spmmLobes, ivec3(texel.xy, j), 0);
-		f.weight[j] = vec3(unpackHalf2x16(slot.r).x, unpackHalf2x16(slot.g).x, unpackHalf2x16(slot.b).x);
-		int index = int(slot.a);
-		// Lobe table: SPMM_TEXELS_PER_LOBE texels a lobe, SPMM_LOBES_PER_ROW lobes a row.
-		ivec2 at = ivec2(SPMM_TEXELS_PER_LOBE * (index % SPMM_LOBES_PER_ROW), index / SPMM_LOBES_PER_ROW);
-		vec4 a = texelFetch(spmmLobeTable, at, 0);
-		vec4 b = texelFetch(spmmLobeTable, at + ivec2(1, 0), 0);
-		f.family[j] = int(a.x + 0.5);
-		f.params[j] = spmmRoughnessScale == 1.0 ? a.yzw : edit_lobe_params(f.family[j], a.yzw, spmmRoughnessScale);
-		f.frame[j] = lobe_frame(b.xyz, b.w);
-		f.woLocal[j] = to_local(f.frame[j], wo);
+		SPMMLobe lobe = spmm_lobe(texel.xy, j);
+		f.weight[j] = lobe.weight;
+		f.family[j] = lobe.family;
+		f.params[j] = lobe.params;
+		f.frame[j] = lobe.frame;
+		f.woLocal[j] = to_local(lobe.frame, wo);
 	}
+#endif
 #if SPMM_RESIDUAL_MODE > 0
+#if (SPMM_BENCH_SKIP & 2) != 0
+	f.view = DirectionWeights(ivec3(0, 1, 2), vec3(0.2, 0.3, 0.5) * wo.z);
+#else
 	f.view = direction_weights(wo, spmmViewTable, spmmViewSections, spmmViewShape);
+#endif
 #else
 	f.view = DirectionWeights(ivec3(0), vec3(0.0));
 #endif
@@ -141,9 +187,15 @@ SPMMFragment spmm_prepare(vec2 uv, vec3 wo) {
 vec3 lobe_sum_packed(SPMMFragment f, vec3 wi) {
 	vec3 sum = vec3(0.0);
 	for (int j = 0; j < SPMM_MAX_LOBES; j++) {
-		if (j < f.count) {
-			sum += f.weight[j] * evaluate_lobe_local(f.family[j], f.params[j], to_local(f.frame[j], wi), f.woLocal[j]);
+		if (j >= f.count) {
+			break;
 		}
+#if SPMM_HOIST_LOBES
+		sum += f.weight[j] * evaluate_lobe_local(f.family[j], f.params[j], to_local(f.frame[j], wi), f.woLocal[j]);
+#else
+		SPMMLobe lobe = spmm_lobe(f.texel.xy, j);
+		sum += lobe.weight * evaluate_lobe_local(lobe.family, lobe.params, to_local(lobe.frame, wi), to_local(lobe.frame, f.wo));
+#endif
 	}
 	return sum;
 }
@@ -190,7 +242,11 @@ vec3 spmm_light(SPMMFragment f, vec3 wi) {
 #endif
 	vec3 value = lobe_sum_packed(f, wi);
 #if SPMM_RESIDUAL_MODE > 0
+#if (SPMM_BENCH_SKIP & 1) != 0
+	DirectionWeights light = DirectionWeights(ivec3(0, 1, 2), vec3(0.2, 0.3, 0.5) * wi.z);
+#else
 	DirectionWeights light = direction_weights(wi, spmmLightTable, spmmLightSections, spmmLightShape);
+#endif
 	value += spmmResidualStrength * residual_packed(f, light);
 #endif
 	return max(spmmTint * value, vec3(0.0));

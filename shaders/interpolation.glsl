@@ -7,7 +7,8 @@
 // ("layout" is a reserved word in GLSL ES 3.00), and a section's count is the gap to the next:
 //   [0, s.x)    triangles, 4 texels each, the 16 floats of Silva et al. 2012, section 3.1:
 //               T^-1 row major; v1.xy, v2.xy; v3.xy, id1, id2; id3, 0, 0, 0
-//   [s.x, s.y)  hull edges (nx, ny, d, 0), n.p = d on the edge
+//   [s.x, s.y)  hull edges (nx, ny, d, 0), n.p = d on the edge; the first's w: the squared radius
+//               of the circle inside the hull (direction_weights.glsl skips the edges inside it)
 //   [s.y, s.z)  grid offsets, 4 a texel: cell c lists entries offsets[c] .. offsets[c+1] - 1
 //   [s.z, s.w)  grid lists of triangle ids, 4 a texel
 //   [s.w, ...)  map: (shape.z + 3) / 4 texels per cell, its candidate ids, -1 after the last

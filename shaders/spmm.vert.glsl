@@ -11,6 +11,10 @@ out vec3 vWorldPosition;
 out vec3 vWorldNormal;
 out vec4 vWorldTangent;
 
+// The benchmark's depth pre-pass (bench/depthPrepass.vert.glsl, issue 18) writes the depth this pass tests against
+// with less-or-equal: the same expression, invariant in both, gives the same depth to the bit.
+invariant gl_Position;
+
 void main() {
 	vec4 world = modelMatrix * vec4(position, 1.0);
 	vUv = uv * spmmUvScale;

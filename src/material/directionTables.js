@@ -17,7 +17,8 @@ export const TABLE_WIDTH = 256;
  *
  * - triangles, from texel 0: 4 texels each, the 16 floats of Silva et al. 2012, section 3.1 (T⁻¹ row major; v1, v2; v3, id1,
  *   id2; id3, 0, 0, 0);
- * - hull, from sections[0]: one texel per edge, (nx, ny, d, 0) with n·p = d on the edge;
+ * - hull, from sections[0]: one texel per edge, (nx, ny, d, 0) with n·p = d on the edge; the first edge's w holds
+ *   insideRadius2(hull), so that the shader skips the edges for the points inside that circle (issue 18);
  * - grid offsets, from sections[1]: the compact grid's R² + 1 offsets, 4 a texel;
  * - grid triangles, from sections[2]: its lists, 4 a texel;
  * - map, from sections[3]: ⌈K/4⌉ texels per cell holding its K candidate ids, -1 after the last.
@@ -74,6 +75,7 @@ export function directionTables(doc, where = "directions") {
 	const data = new Float32Array(TABLE_WIDTH * height * 4);
 	data.set(doc.triangles, 0);
 	for (let e = 0; e < hullCount; e++) data.set(doc.hull.slice(e * 3, e * 3 + 3), (sections[0] + e) * 4);
+	if (hullCount > 0) data[sections[0] * 4 + 3] = insideRadius2(doc.hull);
 	data.set(doc.grid.offsets, sections[1] * 4);
 	data.set(doc.grid.triangles, sections[2] * 4);
 	data.fill(-1, sections[3] * 4, texels * 4);
@@ -93,6 +95,21 @@ export function directionTables(doc, where = "directions") {
 		points: viewPoints(doc.anglesDeg),
 	};
 }
+
+/** Points closer to the origin than this squared radius are inside the hull (hull_gauge ≤ 1).
+ * The largest circle about the origin inside every edge, n·p = d at distance d / |n|, shrunk by
+ * INSIDE_MARGIN so that the shader's float32 gauge of a point on it is still ≤ 1. */
+export function insideRadius2(hull) {
+	let r2 = Number.POSITIVE_INFINITY;
+	for (let e = 0; e < hull.length; e += 3) {
+		const [nx, ny, d] = [hull[e], hull[e + 1], hull[e + 2]];
+		r2 = Math.min(r2, (d * d) / (nx * nx + ny * ny));
+	}
+	return r2 * (1 - INSIDE_MARGIN) ** 2;
+}
+
+/** The relative margin of insideRadius2: 10³ times float32's rounding of n·p / d. */
+const INSIDE_MARGIN = 1e-4;
 
 /** The checks of a grid or map object that the schema cannot express; its cell count and longest list. */
 function validateCells(cells, field, triangleCount, where) {

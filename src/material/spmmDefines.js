@@ -43,7 +43,9 @@ const MAX_LPCA_COMPONENTS = manifestSchema.properties.model.properties.lpcaCompo
 export const QUALITY_PRESETS = {
 	full: { maxLobes: MAX_LOBES_PER_TEXEL, residual: "lpca", lpcaComponents: MAX_LPCA_COMPONENTS },
 	balanced: { maxLobes: MAX_LOBES_PER_TEXEL, residual: "lpca", lpcaComponents: 2 },
-	fast: { maxLobes: 2, residual: "mean", lpcaComponents: 0 },
+	// Issue 18: the old fast (≤ 2 lobes, mean residual) was off the measured Pareto front of
+	// (time, image error), 8.5 dB lost for 0.68× the time; one LPCA term is on it (npm run bench).
+	fast: { maxLobes: MAX_LOBES_PER_TEXEL, residual: "lpca", lpcaComponents: 1 },
 	lobes: { maxLobes: MAX_LOBES_PER_TEXEL, residual: "none", lpcaComponents: 0 },
 };
 
@@ -103,8 +105,8 @@ export function spmmDefines(manifest, knobs = {}) {
 	};
 	if (knobs.unoptimised) {
 		const flags = knobs.unoptimised === true ? 7 : knobs.unoptimised;
-		if (!Number.isInteger(flags) || flags < 1 || flags > 7)
-			throw new Error(`unoptimised ${knobs.unoptimised}: expected true or bit flags 1…7`);
+		if (!Number.isInteger(flags) || flags < 1 || flags > 15)
+			throw new Error(`unoptimised ${knobs.unoptimised}: expected true or bit flags 1…15`);
 		defines.SPMM_UNOPTIMISED = flags;
 	}
 	return {

@@ -71,7 +71,8 @@ describe("bench analysis", () => {
 		expect(spmmDefines(manifest).defines.SPMM_UNOPTIMISED).toBeUndefined();
 		expect(spmmDefines(manifest, { unoptimised: true }).defines.SPMM_UNOPTIMISED).toBe(7);
 		expect(spmmDefines(manifest, { unoptimised: 4 }).defines.SPMM_UNOPTIMISED).toBe(4);
-		expect(() => spmmDefines(manifest, { unoptimised: 8 })).toThrow(/bit flags/);
+		expect(spmmDefines(manifest, { unoptimised: 8 }).defines.SPMM_UNOPTIMISED).toBe(8);
+		expect(() => spmmDefines(manifest, { unoptimised: 16 })).toThrow(/bit flags/);
 		expect(spmmDefines(manifest, { unoptimised: true }).knobs).toEqual(spmmDefines(manifest).knobs);
 	});
 });
@@ -97,12 +98,20 @@ describe("bench summary and report", () => {
 		row("lobes-1", "presets", 60),
 		row("base-1", "presets", 20),
 		row("physical-1", "baselines", 40),
+		row("physical-textured-1", "baselines", 45),
+		row("stage-no-tonemap", "stages", 95, { config: { lights: 1 } }),
+		row("stage-hoisted-4", "stages", 200, { config: { lights: 4 } }),
 		row("btf-1", "baselines", 30),
+		row("shoe-front-plain", "prepass", 50, { config: { view: [1, 0, 0] }, shadedPerPixel: 1.25 }),
+		row("shoe-front-prepass", "prepass", 60, {
+			config: { view: [1, 0, 0], prepass: true },
+			image: { rmse: 0 },
+		}),
 		row("coverage-0.25", "coverage", 40, { x: 0.25, coverage: 0.25 }),
 		row("coverage-1", "coverage", 120, { x: 1, coverage: 1 }),
 		...[1, 2, 4].map((n) => row(`lights-${n}`, "lights", 100 + 20 * (n - 1), { x: n })),
 		...[1, 2, 4].map((n) => row(`lights-physical-${n}`, "lights-physical", 40 + 10 * (n - 1), { x: n })),
-		...[7, 1, 2, 4].map((f) => row(`unopt-${f}-4`, "unoptimised", 160 + f * 10, { x: f })),
+		...[7, 1, 2, 4, 8].map((f) => row(`unopt-${f}-4`, "unoptimised", 160 + f * 10, { x: f })),
 		row("trade-full", "trade", 80, { image: image(40), bytes: 1000, heldOutPsnrDb: 35 }),
 		row("trade-fast", "trade", 30, { image: image(39.5), bytes: 400, heldOutPsnrDb: 33 }),
 		row("trade-lobes", "trade", 25, { image: image(30), bytes: 100 }),
@@ -113,9 +122,21 @@ describe("bench summary and report", () => {
 		expect(summary.studies.lights.relativeSlope).toBeCloseTo(0.2);
 		expect(summary.studies.coverage.slope).toBeCloseTo(80 / 0.75);
 		expect(summary.baselines.fullToPhysical).toBeCloseTo(2.5);
+		expect(summary.baselines.fullToTextured).toBeCloseTo(100 / 45);
+		expect(summary.baselines.presetsToTextured.fast).toBeCloseTo(50 / 45);
+		const stages = Object.fromEntries(summary.stages.map((r) => [r.id, r]));
+		expect(stages["stage-no-tonemap"].saved).toBeCloseTo(0.05);
+		expect(stages["stage-hoisted-4"].timeRatio).toBeCloseTo(200 / 160); // against the 4-light frame
+		expect(stages["lobes-1"].timeRatio).toBeCloseTo(0.6);
+		expect(stages["base-1"].saved).toBeCloseTo(0.8);
 		expect(summary.baselines.residualToLobes).toBeCloseTo(1);
+		expect(summary.prepass).toEqual([
+			expect.objectContaining({ plainMs: 50, prepassMs: 60, shadedPerPixel: 1.25, imageRmse: 0 }),
+		]);
+		expect(summary.prepass[0].timeRatio).toBeCloseTo(1.2);
 		expect(summary.baselines.extraLight[4]).toBeCloseTo(0.2);
 		expect(summary.optimisations[4].unoptimisedToOptimised).toBeCloseTo(230 / 160);
+		expect(summary.optimisations[4].hullCircle).toBeCloseTo(240 / 160);
 		expect(summary.trade.map((r) => r.pareto ?? false)).toEqual([true, true, true]);
 		expect(summary.trade[1].psnrLostDb).toBeCloseTo(0.5);
 	});
@@ -123,7 +144,18 @@ describe("bench summary and report", () => {
 	it("judges the performance aims", () => {
 		const result = aims(summary, { bytes: 9.12e6, figure: "9.12 MB" });
 		expect(result.map((a) => a.met)).toEqual([false, true, true, false, true]);
-		expect(result[1].figure).toMatch(/trade-fast: 0.75×, 0.50 dB lost/);
+		expect(result[0].figure).toBe("2.22× (2.50× the untextured one)");
+		expect(result[1].figure).toMatch(/trade-fast: 0.67×, 0.50 dB lost/);
+		expect(result[2].figure).toMatch(/^worst 0\.200× at [24] lights \(fitted slope 0\.200×\)$/);
+		// one marginal above 0.35 fails the aim although the fitted slope would pass it
+		const steep = summarise(
+			rows.map((r) => (r.id === "lights-2" ? { ...r, timeMs: 140 } : r)),
+			{ unoptimisedLights: [4] },
+		);
+		expect(aims(steep, null)[2]).toMatchObject({
+			met: false,
+			figure: expect.stringMatching(/^worst 0\.400× at 2 lights/),
+		});
 	});
 
 	it("writes a Markdown report and a short table", () => {
@@ -152,7 +184,9 @@ describe("bench summary and report", () => {
 		expect(md).toMatch(/!\[the four studies\]\(studies\.png\)/);
 		expect(md).not.toMatch(/pareto\.png/);
 		expect(md).toMatch(/\| trade-fast \| 0\.38 \|/);
-		expect(shortTable(doc)).toMatch(/full \/ MeshPhysicalMaterial: 2\.50×/);
+		expect(md).toMatch(/## Where the time goes/);
+		expect(md).toMatch(/\| stage-no-tonemap \| 0\.95× \| 5\.0 % \|/);
+		expect(shortTable(doc)).toMatch(/full \/ MeshPhysicalMaterial textured: 2\.22×, untextured: 2\.50×/);
 	});
 
 	const run = (extra = {}) =>

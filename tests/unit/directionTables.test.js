@@ -1,7 +1,12 @@
 import { execFileSync } from "node:child_process";
 import { readFileSync } from "node:fs";
 import { beforeAll, describe, expect, it } from "vitest";
-import { DIRECTIONS_VERSION, directionTables, TABLE_WIDTH } from "../../src/material/directionTables.js";
+import {
+	DIRECTIONS_VERSION,
+	directionTables,
+	insideRadius2,
+	TABLE_WIDTH,
+} from "../../src/material/directionTables.js";
 import {
 	directionDefines,
 	directionTexture,
@@ -41,6 +46,7 @@ describe("directionTables", () => {
 		// Triangle 5: its 16 floats (Silva et al. 2012, section 3.1) in texels 20..23.
 		for (let k = 0; k < 16; k++) expect(at(t, 20 + (k >> 2), k & 3)).toBe(Math.fround(d.triangles[80 + k]));
 		expect([0, 1, 2, 3].map((c) => at(t, hull + 3, c))).toEqual([...d.hull.slice(9, 12).map(Math.fround), 0]);
+		expect(at(t, hull, 3)).toBeGreaterThan(0.9); // the inside circle's squared radius (next test)
 		for (let c = 0; c <= 24 * 24; c++) expect(scalar(t, offsets, c)).toBe(d.grid.offsets[c]);
 		expect(d.grid.triangles.map((_, k) => scalar(t, lists, k))).toEqual(d.grid.triangles);
 		// Map cell c: its list, then -1, in (7 + 3) / 4 = 2 texels.
@@ -48,6 +54,28 @@ describe("directionTables", () => {
 			const list = d.map.triangles.slice(d.map.offsets[c], d.map.offsets[c + 1]);
 			const slots = Array.from({ length: 8 }, (_, k) => scalar(t, map + c * 2, k));
 			expect(slots).toEqual([...list, ...Array(8 - list.length).fill(-1)]);
+		}
+	});
+
+	it("stores the hull's inside circle in the first edge's w: inside it every gauge is ≤ 1, and it is tight", () => {
+		for (const name of ["ubo2003", "ubo2014"]) {
+			const d = doc(name);
+			const t = directionTables(d, "d.json");
+			const r2 = at(t, t.sections[0], 3);
+			expect(r2).toBe(Math.fround(insideRadius2(d.hull)));
+			// hull_gauge (shaders/interpolation.glsl) in float32, at 3600 points on the circle.
+			const f = Math.fround;
+			let worst = 0;
+			for (let k = 0; k < 3600; k++) {
+				const a = (2 * Math.PI * k) / 3600;
+				const [px, py] = [f(Math.sqrt(r2) * Math.cos(a)), f(Math.sqrt(r2) * Math.sin(a))];
+				for (let e = 0; e < t.hullCount; e++) {
+					const [nx, ny, dd] = [0, 1, 2].map((c) => at(t, t.sections[0] + e, c));
+					worst = Math.max(worst, f(f(f(nx * px) + f(ny * py)) / dd));
+				}
+			}
+			expect(worst).toBeLessThanOrEqual(1); // the shader may skip the edges here
+			expect(worst).toBeGreaterThan(0.999); // and the circle is no smaller than it must be
 		}
 	});
 

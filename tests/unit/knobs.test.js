@@ -74,10 +74,10 @@ describe("knobs and edits", () => {
 	});
 
 	it("later layers win knob by knob, and every knob is clamped to what is packed", () => {
-		expect(presetKnobs("fast", { maxLobes: 3 }, { residual: "lpca" })).toEqual({
+		expect(presetKnobs("fast", { maxLobes: 3 }, { residual: "mean" })).toEqual({
 			maxLobes: 3,
-			residual: "lpca",
-			lpcaComponents: 0,
+			residual: "mean",
+			lpcaComponents: 1,
 		});
 		// The defaults: one level, no relief.
 		const filters = { filter: "stochastic", pyramid: false, parallaxSteps: 0, shadowing: false };

@@ -28,6 +28,8 @@ const NOT_TWINNED = {
 	log1p: "stands in for numpy.log1p, which GLSL ES 3.00 lacks (shaders/float32_math.glsl)",
 	sin_cos:
 		"stands in for numpy.sin and numpy.cos, which GLSL ES 3.00 promises only to 2^-11 (shaders/float32_math.glsl)",
+	spmm_lobe:
+		"one lobe slot's fetches and frame, a step of lobe_sum_packed (its twin, spmm.core.evaluate.lobe_sum_packed, reads material.table_entry)",
 	spmm_fetch_texel:
 		"spmm_prepare_texel under another name where SPMM_UNOPTIMISED & 4 (benchmarks only) recomputes it per light; its twin is spmm.core.evaluate.spmm_prepare_texel",
 };
