@@ -1,4 +1,5 @@
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -86,15 +87,23 @@ def test_the_committed_demo_material_is_what_spmm_demo_makes(tmp_path):
     """The viewer's built-in demo (public/) is reproducible: `spmm demo` regenerates it exactly.
     Only the smallest is rebuilt here (the others take minutes through the same code path).
 
-    Two rebuilds on one machine are the same bytes, everywhere. The committed bytes are
-    compared where numpy dispatches AVX-512 kernels: on an AMD EPYC without them (numpy's
-    X86_V3; seen 2026-12-24) the fit rounds differently and its lobe choices diverge, while the
-    machines this passed on before made the committed bytes; which instruction set they had is not
-    on record, AVX-512 (with OpenBLAS's and numba's kernels for it) is the likely difference. So
-    that comparison is skipped without AVX-512, with the reason."""
+    Two rebuilds on one machine are the same bytes, everywhere. The committed bytes depend on the
+    kernels: they are numpy's AVX-512 paths with OpenBLAS's SkylakeX kernels. OpenBLAS picks its
+    kernels by CPU, and on an AMD EPYC with AVX-512 it picks Haswell's, whose rounding moves the
+    last digit of a triangle's inverse in directions.json and the fit's lobe choices (seen
+    2026-12-25; OPENBLAS_CORETYPE=SkylakeX there gives the committed bytes, Zen does not). So
+    where the CPU has AVX-512 the rebuilds run with OPENBLAS_CORETYPE=SkylakeX and are compared
+    with the committed bytes; without AVX-512 (numpy's X86_V3: its own kernels round differently,
+    seen on another AMD EPYC on 2026-12-24) that comparison is skipped, with the reason."""
     first, second = tmp_path / "a", tmp_path / "b"
     for out in (first, second):
-        assert main(["demo", str(out), "--only", "demo-weave"]) == 0
+        if _has_avx512():
+            env = {**os.environ, "OPENBLAS_CORETYPE": "SkylakeX"}
+            run = "import sys; from spmm.cli import main; sys.exit(main())"
+            args = ["demo", str(out), "--only", "demo-weave"]
+            subprocess.run([sys.executable, "-c", run, *args], env=env, check=True)
+        else:
+            assert main(["demo", str(out), "--only", "demo-weave"]) == 0
     committed = REPO / "public" / "materials" / "demo-weave"
     names = sorted(p.name for p in committed.iterdir())
     for out in (first, second):

@@ -20,7 +20,9 @@ def add_parser(sub):
         "prefiltered pyramid (issue 13, docs/fit.md): level k is the BTF box-filtered 2^k × 2^k "
         "in space, fitted with clusters C >> 2k, at most M − k lobes and K >> k LPCA "
         "components, each reported against its own filtered BTF (report.json: pyramid); "
-        "--levels 1 fits level 0 alone.",
+        "--levels 1 fits level 0 alone. With --memory SIZE the fit streams texel chunks from "
+        "the input (a factorised .btf is decoded chunk by chunk, never expanded) and stays "
+        "within SIZE (issue 18, docs/fit.md).",
     )
     p.add_argument("input", help="BTF: .npz, .btf, .zip or a folder of images")
     p.add_argument("out", help="output model .npz (full precision)")
@@ -48,16 +50,26 @@ def add_parser(sub):
         "--levels",
         type=int,
         help="pyramid levels to fit, level 0 included (default: all that the size allows, "
-        "while width and height stay divisible by 2^(levels − 1); 1: no pyramid)",
+        "while width and height stay divisible by 2^(levels − 1); with --memory 1); 1: no "
+        "pyramid",
+    )
+    p.add_argument(
+        "--memory",
+        help="bound the fit's peak memory by SIZE (e.g. 8G, 512M): texel chunks are streamed "
+        "from the input, k-means runs on a 20000-texel sample with every texel assigned to its "
+        "nearest centre, and each cluster's LPCA is a randomised SVD streamed over chunks. "
+        "A .btf input stays factorised; other inputs are read whole and count against SIZE. "
+        "Fits level 0 only and --parallax off (refused otherwise: neither streams yet); a "
+        "SIZE below what the fit needs is refused with the minimum",
     )
     p.add_argument(
         "--parallax",
         choices=("auto", "on", "off"),
-        default="auto",
+        default=None,
         help="estimate a height field from the views, fit the rectified BTF and march the view "
         "ray at render time (issue 14, docs/parallax.md): auto keeps it when it beats the flat "
-        "table at the held-out pairs by 0.25 dB (default), on keeps it whenever the views "
-        "register, off fits the BTF as it is",
+        "table at the held-out pairs by 0.25 dB (default; off with --memory), on keeps it "
+        "whenever the views register, off fits the BTF as it is",
     )
     p.add_argument(
         "--shadowing",
@@ -103,29 +115,12 @@ def _report_folder(args):
     return out.with_name(out.name.removesuffix(".npz") + ".report")
 
 
-def run(args):
-    from spmm.core.parallel import worker_count_error
-    from spmm.io.btf_files import read_btf
-    from spmm.io.output_policy import check_outputs
-
-    if args.seed < 0:
-        raise SPMMError(f"--seed: {args.seed} must be 0 or more (numpy's generators need it)")
-    if worker_count_error(args.workers):
-        raise SPMMError(worker_count_error(args.workers))
-    folder = _report_folder(args)
-    check_outputs([args.out, folder], inputs=[args.input], force=args.force)
-    btf = read_btf(args.input, progress=not args.quiet)
+def fit_options(args):
+    """The FitOptions of the command line's arguments."""
     from spmm.core.fit_spmm import FitOptions
-    from spmm.core.pyramid import check_levels, fit_pyramid, pyramid_report
-    from spmm.io.archives import save_spmm_model
-    from spmm.io.atomic import atomic_outputs
-    from spmm.io.report_files import level_line, summary_lines, write_report
 
     families = tuple(f.strip() for f in args.families.split(",") if f.strip())
-    if args.clusters < 1:
-        raise SPMMError(f"--clusters: {args.clusters} must be at least 1")
-    check_levels(args.levels, btf.size)  # before any work
-    options = FitOptions(
+    return FitOptions(
         clusters=args.clusters,
         max_lobes=args.max_lobes,
         families=families,
@@ -137,6 +132,35 @@ def run(args):
         progress=not args.quiet,
         workers=args.workers,
     )
+
+
+def run(args):
+    from spmm.core.parallel import worker_count_error
+    from spmm.io.btf_files import read_btf
+    from spmm.io.output_policy import check_outputs
+
+    if args.seed < 0:
+        raise SPMMError(f"--seed: {args.seed} must be 0 or more (numpy's generators need it)")
+    if worker_count_error(args.workers):
+        raise SPMMError(worker_count_error(args.workers))
+    folder = _report_folder(args)
+    if args.memory is not None:
+        from spmm.commands.fit_memory import run_streamed
+
+        return run_streamed(args, folder)
+    if args.parallax is None:
+        args.parallax = "auto"
+    check_outputs([args.out, folder], inputs=[args.input], force=args.force)
+    btf = read_btf(args.input, progress=not args.quiet)
+    from spmm.core.pyramid import check_levels, fit_pyramid, pyramid_report
+    from spmm.io.archives import save_spmm_model
+    from spmm.io.atomic import atomic_outputs
+    from spmm.io.report_files import level_line, summary_lines, write_report
+
+    if args.clusters < 1:
+        raise SPMMError(f"--clusters: {args.clusters} must be at least 1")
+    check_levels(args.levels, btf.size)  # before any work
+    options = fit_options(args)
 
     def on_level(fitted):
         if not args.quiet:  # a line a level, beside the fitter's progress bars (stderr)

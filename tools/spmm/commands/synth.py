@@ -79,6 +79,16 @@ def add_parser(sub):
         choices=("auto", "float32", "float16"),
         help="in-memory precision while generating (default auto)",
     )
+    p.add_argument(
+        "--stream",
+        default="auto",
+        choices=("auto", "on", "off"),
+        help="ubo2014 layout with --components K, procedural presets: render the views twice "
+        "and write the factorisation streaming, never holding the BTF (issue 18; "
+        "docs/fit.md). U is the K-component SVD basis of a 2048-texel sample, SxV every "
+        "texel's projection onto it: an approximation of the whole matrix's truncated SVD. "
+        "auto (default): where the BTF would not fit the memory budget (and was refused)",
+    )
     p.add_argument("--model", help="spmm-model preset: the model .npz to sample")
     p.add_argument("--save-model", help="spmm-model preset: where to save the random model")
     p.add_argument("--clusters", type=int, default=4, help="spmm-model preset: clusters (4)")
@@ -144,6 +154,67 @@ def generate(args, light_dirs, view_dirs):
     return BTF(abrdf, light_dirs, view_dirs, {**meta, "source": "synthetic"})
 
 
+def _streams(args):
+    """Whether the BTF is written streaming (--stream), refusing --stream on where it cannot."""
+    from spmm.core.directions import named_angles
+    from spmm.io.storage import check_abrdf
+
+    if args.stream == "off":
+        return False
+    n = len(named_angles(args.directions))
+    if args.stream == "auto":
+        if not (
+            _layout(args) == "ubo2014"
+            and args.components is not None
+            and args.preset in PROCEDURAL_PRESETS
+        ):
+            return False
+        try:  # only where the in-memory BTF would be refused: what fitted keeps its bytes
+            check_abrdf((args.size, args.size, n, n, 3), args.storage, where="--size")
+        except SPMMError:
+            return True
+        return False
+    if _layout(args) != "ubo2014":
+        raise SPMMError(f"--stream on: writes a factorised .btf only, not layout {_layout(args)}")
+    if args.components is None:
+        raise SPMMError(
+            "--stream on: needs --components K (the exact factorisation is the whole matrix)"
+        )
+    if args.preset not in PROCEDURAL_PRESETS:
+        raise SPMMError(
+            f"--stream on: renders view by view, which only the procedural presets do "
+            f"({', '.join(PROCEDURAL_PRESETS)}), not {args.preset}"
+        )
+    return True
+
+
+def _write_streamed(args, dirs):
+    """The procedural preset's factorised .btf, rendered view by view (spmm.io.ubo2014_stream)."""
+    from spmm.core.procedural.render import render_preset_view
+    from spmm.io.ubo2014_stream import write_ubo2014_streamed
+
+    def render_view(v):
+        return render_preset_view(args.preset, args.size, dirs, dirs[v], seed=args.seed)
+
+    write_ubo2014_streamed(
+        args.out,
+        render_view,
+        args.size,
+        dirs,
+        dirs,
+        {"source": "synthetic"},
+        args.components,
+        colour_model=args.color_model,
+        scalar=args.scalar,
+        seed=args.seed,
+        progress=not args.quiet,
+    )
+    n = len(dirs)
+    return (
+        f"{args.size}×{args.size} texels, {n} lights × {n} views, streamed, K = {args.components}"
+    )
+
+
 def _check_inputs(args):
     """Refuse a bad --seed or --clusters, and a BTF beyond the memory budget, before any work."""
     from spmm.core.directions import named_angles
@@ -157,6 +228,8 @@ def _check_inputs(args):
             f"--clusters: {args.clusters} is outside 1…{MAX_CLUSTERS} (packed cluster ids are "
             "one byte)"
         )
+    if _streams(args):
+        return
     if not (args.preset == "spmm-model" and args.model):  # a model's size is known once read
         n = len(named_angles(args.directions))
         check_abrdf((args.size, args.size, n, n, 3), args.storage, where="--size")
@@ -179,6 +252,11 @@ def run(args):
     angles = named_angles(args.directions)
     dirs = spherical_to_cartesian(angles[:, 0], angles[:, 1])
     start = time.perf_counter()
+    if _streams(args):
+        described = _write_streamed(args, dirs)
+        total = time.perf_counter() - start
+        print(f"wrote {args.out}: {args.preset}, {described}, layout ubo2014 ({total:.1f} s)")
+        return
     with atomic_outputs():  # the BTF and --save-model's model appear together or not at all
         btf = generate(args, dirs, dirs)
         generated = time.perf_counter() - start

@@ -70,14 +70,20 @@ def fit_report(btf, model, context, options, chunk=256):
 
     h, w = model.size
     n_l, n_v = len(model.light_dirs), len(model.view_dirs)
-    flat = btf.abrdf.reshape(h * w, n_l * n_v, 3)
+    # A texel source (spmm.core.texel_source.SourceBTF, `spmm fit --memory`) is read chunk by
+    # chunk as the array is.
+    texels = getattr(btf, "texels", None)
+    flat = texels if texels is not None else btf.abrdf.reshape(h * w, n_l * n_v, 3)
     fit = np.zeros(n_l * n_v, bool)
     fit[context["fit_pairs"]] = True
     held = ~fit
     a_l = interpolation_matrix(model.light_dirs, ~context["hold_light"])
     a_v = interpolation_matrix(model.view_dirs, ~context["hold_view"])
-    interp_mean = np.einsum("al,clvk,bv->cabk", a_l, model.residual_mean, a_v)
-    interp_basis = np.einsum("al,cjlvk,bv->cjabk", a_l, model.lpca_basis, a_v)
+    # The streamed fit contracts the three operands pairwise (at 151 × 151 directions the single
+    # contraction alone takes minutes); the in-memory fit keeps its one-step sum, and its bytes.
+    pairwise = texels is not None
+    interp_mean = np.einsum("al,clvk,bv->cabk", a_l, model.residual_mean, a_v, optimize=pairwise)
+    interp_basis = np.einsum("al,cjlvk,bv->cjabk", a_l, model.lpca_basis, a_v, optimize=pairwise)
     table = lobe_table(model).reshape(len(model.lobe_family), -1)
     levels = level_names(model)
     c_count, k_count = model.cluster_count, model.lpca_components

@@ -63,11 +63,22 @@ def validate_btf(btf, options):
     h, w, n_l, n_v, _ = btf.abrdf.shape
     if h * w == 0 or n_l == 0 or n_v == 0:
         raise SPMMError(f"input: an empty BTF ({btf.describe()})")
+    check_options(h * w, options)
+    for v in range(n_v):
+        block = np.asarray(btf.abrdf[:, :, :, v], np.float32)
+        if not np.all(np.isfinite(block)):
+            raise SPMMError(f"input: view {v} holds NaN or infinite values; refusing to fit")
+        if block.min() < 0:
+            raise SPMMError(f"input: view {v} holds negative values ({block.min():.4g})")
+
+
+def check_options(texels, options):
+    """Refuse fit options that cannot give a model for `texels` texels."""
     if options.clusters < 1:
         raise SPMMError(f"--clusters: {options.clusters} must be at least 1")
-    if options.clusters > h * w:
+    if options.clusters > texels:
         raise SPMMError(
-            f"--clusters: {options.clusters} clusters for {h * w} texels; at most "
+            f"--clusters: {options.clusters} clusters for {texels} texels; at most "
             "one cluster per texel"
         )
     if not 1 <= options.max_lobes <= 16:
@@ -79,12 +90,6 @@ def validate_btf(btf, options):
         raise SPMMError(
             f"--families: unknown {unknown or 'empty list'}; known: {', '.join(FAMILY_NAMES)}"
         )
-    for v in range(n_v):
-        block = np.asarray(btf.abrdf[:, :, :, v], np.float32)
-        if not np.all(np.isfinite(block)):
-            raise SPMMError(f"input: view {v} holds NaN or infinite values; refusing to fit")
-        if block.min() < 0:
-            raise SPMMError(f"input: view {v} holds negative values ({block.min():.4g})")
 
 
 def interpolation_matrix(dirs, fit_mask):
@@ -116,6 +121,7 @@ class _ClusterLobes:
         self.flat, self.fit_pairs, self.design, self.atoms = flat, fit_pairs, design, atoms
         self.wi, self.wo, self.refine_pairs, self.options = wi, wo, refine_pairs, options
         self.norms = np.linalg.norm(design, axis=0)
+        self.chunk = SOLVE_CHUNK  # texels a chunk of the solve (spmm.core.fit_streamed sets it)
 
     def _targets(self, texels):
         return np.asarray(self.flat[texels][:, self.fit_pairs], np.float64)
@@ -145,8 +151,8 @@ class _ClusterLobes:
         solver = _QRSolver(matrix)
         solution, errors = {}, {}
         members = list(members)
-        for start in range(0, len(members), SOLVE_CHUNK):
-            chunk = members[start : start + SOLVE_CHUNK]
+        for start in range(0, len(members), self.chunk):
+            chunk = members[start : start + self.chunk]
             targets = self._targets(chunk)  # (n, P, 3)
             projected = np.einsum("pk,npc->nkc", solver.q, targets)
             total = np.einsum("npc,npc->n", targets, targets)
@@ -253,6 +259,33 @@ class _Stages:
         self.name, self.start = name, now
 
 
+def held_out_pairs(light_dirs, view_dirs, options):
+    """(held-out lights, held-out views, the flat fit pairs l·V + v of neither)."""
+    hold_l = holdout_mask(light_dirs, options.holdout, options.seed)
+    hold_v = holdout_mask(view_dirs, options.holdout, options.seed + 1)
+    return hold_l, hold_v, np.flatnonzero((~hold_l[:, None] & ~hold_v[None, :]).ravel())
+
+
+def dictionary_key(options, light_dirs, view_dirs, fit_pairs):
+    """What the dictionary's design matrix depends on (a pyramid's levels reuse it on a match)."""
+    return (
+        tuple(options.families),
+        options.seed,
+        np.asarray(light_dirs, np.float64).tobytes(),
+        np.asarray(view_dirs, np.float64).tobytes(),
+        fit_pairs.tobytes(),
+    )
+
+
+def lobe_pairs(light_dirs, view_dirs, fit_pairs, options):
+    """(wi, wo) of the fit pairs and the sorted sample of them that the refinement fits."""
+    n_v = len(view_dirs)
+    wi, wo = light_dirs[fit_pairs // n_v], view_dirs[fit_pairs % n_v]
+    rng = np.random.default_rng(options.seed)
+    refine_pairs = np.sort(rng.choice(len(fit_pairs), min(REFINE_PAIRS, len(fit_pairs)), False))
+    return wi, wo, refine_pairs
+
+
 def fit_spmm(btf, options=None, dictionary=None):
     """(SPMMModel, fit context) for a BTF; the context feeds spmm.core.fit_report. Its
     "dictionary" entry may be passed back as `dictionary` to a fit with the same directions,
@@ -265,9 +298,7 @@ def fit_spmm(btf, options=None, dictionary=None):
     h, w, n_l, n_v, _ = btf.abrdf.shape
     n = h * w
     flat = btf.abrdf.reshape(n, n_l * n_v, 3)
-    hold_l = holdout_mask(btf.light_dirs, options.holdout, options.seed)
-    hold_v = holdout_mask(btf.view_dirs, options.holdout, options.seed + 1)
-    fit_pairs = np.flatnonzero((~hold_l[:, None] & ~hold_v[None, :]).ravel())
+    hold_l, hold_v, fit_pairs = held_out_pairs(btf.light_dirs, btf.view_dirs, options)
 
     stage("clustering")
     features = clustering.texel_features(flat, fit_pairs, options.seed)
@@ -276,13 +307,7 @@ def fit_spmm(btf, options=None, dictionary=None):
     clusters = int(labels.max()) + 1
 
     stage("dictionary")
-    key = (
-        tuple(options.families),
-        options.seed,
-        np.asarray(btf.light_dirs, np.float64).tobytes(),
-        np.asarray(btf.view_dirs, np.float64).tobytes(),
-        fit_pairs.tobytes(),
-    )
+    key = dictionary_key(options, btf.light_dirs, btf.view_dirs, fit_pairs)
     if dictionary is not None and dictionary[0] == key:
         _, atoms, design = dictionary
     else:
@@ -290,15 +315,37 @@ def fit_spmm(btf, options=None, dictionary=None):
         design = atom_matrix(atoms, btf.light_dirs, btf.view_dirs, pairs=fit_pairs)
 
     stage("lobes")
-    wi = btf.light_dirs[fit_pairs // n_v]
-    wo = btf.view_dirs[fit_pairs % n_v]
-    rng = np.random.default_rng(options.seed)
-    refine_pairs = np.sort(rng.choice(len(fit_pairs), min(REFINE_PAIRS, len(fit_pairs)), False))
+    wi, wo, refine_pairs = lobe_pairs(btf.light_dirs, btf.view_dirs, fit_pairs, options)
     lobes = _ClusterLobes(flat, fit_pairs, design, atoms, wi, wo, refine_pairs, options)
     with progress_bar(clusters, "lobes per cluster", options.progress, unit="cluster") as bar:
         fitted = map_ordered(
             _cluster_lobes, (lobes, labels, reps), range(clusters), options.workers, bar
         )
+    model = assemble_model(btf, (h, w), labels, fitted, options)
+
+    stage("residual and LPCA")
+    _fit_residual(model, flat, labels, options)
+    stage(None)
+    options.timings["total"] = time.perf_counter() - start
+    return model, fit_context(hold_l, hold_v, fit_pairs, reps, (key, atoms, design))
+
+
+def fit_context(hold_light, hold_view, fit_pairs, reps, dictionary):
+    """What spmm.core.fit_report reads of a fit besides its model (fit_spmm's second result)."""
+    return {
+        "hold_light": hold_light,
+        "hold_view": hold_view,
+        "fit_pairs": fit_pairs,
+        "representatives": {int(c): np.asarray(r).tolist() for c, r in reps.items()},
+        "dictionary": dictionary,
+    }
+
+
+def assemble_model(btf, size, labels, fitted, options):
+    """The SPMMModel of the clusters' (dictionary, solution) pairs, its residual tables zero."""
+    h, w = size
+    n, n_l, n_v = h * w, len(btf.light_dirs), len(btf.view_dirs)
+    clusters = len(fitted)
     dictionaries = [d for d, _ in fitted]
     solutions = [s for _, s in fitted]
     texel_lobes = np.full((n, options.max_lobes), -1, np.int64)
@@ -314,7 +361,7 @@ def fit_spmm(btf, options=None, dictionary=None):
     params = np.full((len(table), MAX_PARAMETERS), np.nan)
     for j, (_, p, _, _) in enumerate(table):
         params[j, : len(p)] = p
-    model = SPMMModel(
+    return SPMMModel(
         light_dirs=np.asarray(btf.light_dirs, np.float64),
         view_dirs=np.asarray(btf.view_dirs, np.float64),
         cluster=labels.reshape(h, w),
@@ -330,19 +377,6 @@ def fit_spmm(btf, options=None, dictionary=None):
         lpca_coeff=np.zeros((h, w, options.lpca), np.float32),
     )
 
-    stage("residual and LPCA")
-    _fit_residual(model, flat, labels, options)
-    stage(None)
-    options.timings["total"] = time.perf_counter() - start
-    context = {
-        "hold_light": hold_l,
-        "hold_view": hold_v,
-        "fit_pairs": fit_pairs,
-        "representatives": {int(c): r.tolist() for c, r in reps.items()},
-        "dictionary": (key, atoms, design),
-    }
-    return model, context
-
 
 def _cluster_lobes(shared, c):
     """(dictionary, solution) of cluster c: one task of spmm.core.parallel.map_ordered."""
@@ -356,8 +390,6 @@ def _fit_residual(model, flat, labels, options):
 
     n_l, n_v = len(model.light_dirs), len(model.view_dirs)
     table = lobe_table(model).reshape(len(model.lobe_family), n_l * n_v)
-    h, w = model.size
-    coeff = model.lpca_coeff.reshape(h * w, -1)
     # float32 rows, filled in chunks: the largest cluster of a 256² material holds a few
     # thousand texels × L·V·3 values, and a 256² fit is to stay within 8 GB. The rows and the
     # LPCA's working copy, beside the BTF (spmm.io.memory_budget) and, with N workers, beside
@@ -374,16 +406,21 @@ def _fit_residual(model, flat, labels, options):
             int(sizes[c]) * row_bytes,
             held=flat.nbytes + sum(others) * row_bytes,
         )
+    shared = (model, flat, labels, table, options)
+    cluster_residuals(model, labels, options, _cluster_residual, shared)
+
+
+def cluster_residuals(model, labels, options, task, shared):
+    """Runs task(shared, c) → (mean (L·V·3,), basis (k, L·V·3), coefficients (n_c, k)) for every
+    cluster c (in options.workers processes, with a progress bar) and stores them in model (the
+    in-memory fit's step 7 and spmm.core.fit_streamed's)."""
+    n_l, n_v = len(model.light_dirs), len(model.view_dirs)
+    h, w = model.size
+    coeff = model.lpca_coeff.reshape(h * w, -1)
     with progress_bar(
         model.cluster_count, "residual and LPCA", options.progress, unit="cluster"
     ) as bar:
-        fitted = map_ordered(
-            _cluster_residual,
-            (model, flat, labels, table, options),
-            range(model.cluster_count),
-            options.workers,
-            bar,
-        )
+        fitted = map_ordered(task, shared, range(model.cluster_count), options.workers, bar)
     for c, (mean, basis, coefficients) in enumerate(fitted):
         model.residual_mean[c] = mean.reshape(n_l, n_v, 3)
         k = basis.shape[0]

@@ -188,8 +188,17 @@ def _map(path):
         return memoryview(mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ))
 
 
-def read_ubo2014(path, storage="auto", memmap=None, progress=True):
-    """BTF from a UBO2014 `.btf` file (DFMF or FMF)."""
+def decode_values(coded, model, mean, transform, drr, where):
+    """RGB of values U @ SxVᵀ as the file codes them: its colour model undone, then its dynamic
+    range reduction (read_ubo2014 a view at a time, spmm.io.factorised_texels a chunk)."""
+    rgb = _undo_colour_model(coded, model, mean, transform, where)
+    return np.exp(rgb) - DRR_EPS if drr else rgb
+
+
+def parse_ubo2014(path):
+    """The parsed file without decoding it: a dict with data (the mapped bytes), meta, lights and
+    views (angles in radians), width, height, model, mean, transform, drr and factors (per channel
+    (U (rows, K), SxV (cols, K)) float32, rows view·L + light, cols y·W + x)."""
     path = Path(path)
     try:
         data = _map(path)
@@ -242,6 +251,32 @@ def read_ubo2014(path, storage="auto", memmap=None, progress=True):
     if r.pos != len(data):
         raise SPMMError(f"{path}: {len(data) - r.pos} unexpected bytes after the data")
 
+    return {
+        "data": data,
+        "meta": meta,
+        "signature": sig,
+        "lights": lights,
+        "views": views,
+        "width": width,
+        "height": height,
+        "model": model,
+        "mean": mean,
+        "transform": transform,
+        "drr": drr,
+        "factors": factors,
+    }
+
+
+def read_ubo2014(path, storage="auto", memmap=None, progress=True):
+    """BTF from a UBO2014 `.btf` file (DFMF or FMF)."""
+    path = Path(path)
+    parsed = parse_ubo2014(path)
+    data, meta, lights, views = (parsed[k] for k in ("data", "meta", "lights", "views"))
+    width, height, model, drr = (parsed[k] for k in ("width", "height", "model", "drr"))
+    mean, transform, factors, sig = (
+        parsed[k] for k in ("mean", "transform", "factors", "signature")
+    )
+    n_l, n_v = len(lights), len(views)
     # The declared sizes are now known to match the file; bound what they expand to.
     decoded = height * width * n_l * n_v * 3 * 4
     check_expansion(str(path), decoded, len(data), MAX_FACTORISED_EXPANSION, floor=0)
@@ -254,9 +289,7 @@ def read_ubo2014(path, storage="auto", memmap=None, progress=True):
             block = np.stack(
                 [u[v * n_l : (v + 1) * n_l] @ sxv.T for u, sxv in factors], axis=-1
             )  # (L, H·W, 3)
-            rgb = _undo_colour_model(block, model, mean, transform, str(path))
-            if drr:
-                rgb = np.exp(rgb) - DRR_EPS
+            rgb = decode_values(block, model, mean, transform, drr, str(path))
             rgb = rgb.reshape(n_l, height, width, 3).transpose(1, 2, 0, 3)
             if not np.all(np.isfinite(rgb)):
                 raise SPMMError(f"{path}: view {v} decodes to NaN or infinite values")
