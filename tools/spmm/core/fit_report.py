@@ -17,6 +17,7 @@ import numpy as np
 
 from spmm.core.baselines import combine, interpolation_pairs, nearest_pairs
 from spmm.core.spmm_model import FAMILY_NAMES, lobe_sum, lobe_table
+from spmm.io.progress import progress_bar
 
 HALF = 2  # bytes per packed float: the GPU format stores halfs (Silva et al. 2012, section 3)
 
@@ -110,6 +111,9 @@ def fit_report(btf, model, context, options, chunk=256):
     pair_error = np.zeros(n_l * n_v)
     labels = model.cluster.ravel()
     coeff_all = model.lpca_coeff.reshape(h * w, -1).astype(np.float32)
+    # A bar over the texels: at UBO2014 scale (400², 151 × 151, `--memory`) this pass decodes
+    # every texel's values once and took 1167 s (docs/fit.md, "Memory at catalogue scale").
+    bar = progress_bar(h * w, "report", getattr(options, "progress", False), unit="texel")
     for start in range(0, h * w, chunk):
         t = np.arange(start, min(start + chunk, h * w))
         data = np.asarray(flat[t], np.float32)
@@ -134,6 +138,8 @@ def fit_report(btf, model, context, options, chunk=256):
                 if variant == "fit" and level == levels[-1]:
                     texel_error[t] = np.sqrt(per_texel / (3 * len(pairs)))
                     pair_error[pairs] += sq.sum(axis=0)
+        bar.update(len(t))
+    bar.close()
     counts = {
         "fit": np.bincount(labels, minlength=model.cluster_count) * fit.sum() * 3,
         "held": np.bincount(labels, minlength=model.cluster_count) * held.sum() * 3,
