@@ -113,33 +113,32 @@ def fit_report(btf, model, context, options, chunk=256):
     coeff_all = model.lpca_coeff.reshape(h * w, -1).astype(np.float32)
     # A bar over the texels: at UBO2014 scale (400², 151 × 151, `--memory`) this pass decodes
     # every texel's values once and took 1167 s (docs/fit.md, "Memory at catalogue scale").
-    bar = progress_bar(h * w, "report", getattr(options, "progress", False), unit="texel")
-    for start in range(0, h * w, chunk):
-        t = np.arange(start, min(start + chunk, h * w))
-        data = np.asarray(flat[t], np.float32)
-        peak = max(peak, float(data.max()))
-        c = labels[t]
-        value = lobe_sum(model, t, table, np.float32)
-        for name, (ids, weights) in baselines.items():
-            error = combine(data, ids, weights) - data[:, held_pairs]
-            baseline_sums[name] += float(np.square(error).sum(dtype=np.float64))
-        for variant, (pairs, mean, basis) in variants.items():
-            target = data[:, pairs]
-            current = value[:, pairs]
-            for level in levels:
-                if level == "mean":
-                    current = current + mean[c]
-                elif level.startswith("lpca"):
-                    k = int(level[4:]) - 1
-                    current += coeff_all[t, k, None, None] * basis[c, k]
-                sq = np.square(np.maximum(current, 0) - target).sum(axis=2, dtype=np.float64)
-                per_texel = sq.sum(axis=1)
-                np.add.at(sums[level][variant], c, per_texel)
-                if variant == "fit" and level == levels[-1]:
-                    texel_error[t] = np.sqrt(per_texel / (3 * len(pairs)))
-                    pair_error[pairs] += sq.sum(axis=0)
-        bar.update(len(t))
-    bar.close()
+    with progress_bar(h * w, "report", options.progress, unit="texel") as bar:
+        for start in range(0, h * w, chunk):
+            t = np.arange(start, min(start + chunk, h * w))
+            data = np.asarray(flat[t], np.float32)
+            peak = max(peak, float(data.max()))
+            c = labels[t]
+            value = lobe_sum(model, t, table, np.float32)
+            for name, (ids, weights) in baselines.items():
+                error = combine(data, ids, weights) - data[:, held_pairs]
+                baseline_sums[name] += float(np.square(error).sum(dtype=np.float64))
+            for variant, (pairs, mean, basis) in variants.items():
+                target = data[:, pairs]
+                current = value[:, pairs]
+                for level in levels:
+                    if level == "mean":
+                        current = current + mean[c]
+                    elif level.startswith("lpca"):
+                        k = int(level[4:]) - 1
+                        current += coeff_all[t, k, None, None] * basis[c, k]
+                    sq = np.square(np.maximum(current, 0) - target).sum(axis=2, dtype=np.float64)
+                    per_texel = sq.sum(axis=1)
+                    np.add.at(sums[level][variant], c, per_texel)
+                    if variant == "fit" and level == levels[-1]:
+                        texel_error[t] = np.sqrt(per_texel / (3 * len(pairs)))
+                        pair_error[pairs] += sq.sum(axis=0)
+            bar.update(len(t))
     counts = {
         "fit": np.bincount(labels, minlength=model.cluster_count) * fit.sum() * 3,
         "held": np.bincount(labels, minlength=model.cluster_count) * held.sum() * 3,
